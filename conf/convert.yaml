@@ -1,0 +1,12 @@
+# python src/convert.py official=PATH out=PATH [dataset=upcount|dronecrowd]
+# Converts one of the authors' published checkpoints into a dotloc checkpoint.
+defaults:
+  - _self_
+  - paths: default
+  - hydra: default
+
+task_name: convert
+official: ???
+out: ???
+# Normalisation to store with the model; null: upcount for 4K-trained files, dronecrowd for Full HD.
+dataset: null

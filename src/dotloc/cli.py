@@ -1,0 +1,23 @@
+"""Shared helpers of the entry scripts in ``src/``."""
+
+from __future__ import annotations
+
+import logging
+import sys
+from collections.abc import Callable
+from typing import TypeVar
+
+from dotloc.errors import DotlocError
+
+T = TypeVar("T")
+log = logging.getLogger("dotloc")
+
+
+def run_task(task: Callable[[], T]) -> T:
+    """Run ``task``; a :class:`DotlocError` (bad input or config) ends the program with its
+    message and exit status 2 instead of a traceback."""
+    try:
+        return task()
+    except DotlocError as err:
+        log.error("%s", err)
+        sys.exit(2)

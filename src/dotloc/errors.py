@@ -1,0 +1,33 @@
+"""The project's own exceptions.
+
+Every error that bad input can cause (a missing file, a malformed label row, a wrong config
+value, an unusable checkpoint) is raised as a :class:`DotlocError` subclass whose message names
+the file, line or option and says what to do. Library users can catch ``DotlocError`` to tell
+bad input apart from bugs.
+"""
+
+from __future__ import annotations
+
+
+class DotlocError(Exception):
+    """Base class of every error dotloc raises on purpose."""
+
+
+class ConfigError(DotlocError, ValueError):
+    """A configuration value (encoder, loss, stem, factor, dataset, ...) is not usable."""
+
+
+class DataError(DotlocError, ValueError):
+    """A dataset file (image, label, split, annotation) is missing or malformed."""
+
+
+class CheckpointError(DotlocError, ValueError):
+    """A checkpoint cannot be read, or does not fit the requested architecture."""
+
+
+class WeightsUnavailableError(DotlocError, RuntimeError):
+    """Pretrained weights were requested but cannot be had (offline, unknown name, bad file)."""
+
+
+class NonFiniteLossError(DotlocError, FloatingPointError):
+    """Training produced a NaN or infinite loss."""

@@ -1,0 +1,37 @@
+"""The MSE baseline: raw head outputs regressed to ``target * 500`` on every head."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from dotloc.point_extraction import MSE_SCALE
+
+
+class MSELoss(nn.Module):
+    """Mean squared error of each head against ``scale * target``, weighted per head."""
+
+    def __init__(self, head_weights: Sequence[float] = (1.0, 0.5, 0.25), scale: float = MSE_SCALE) -> None:
+        super().__init__()
+        self.head_weights = tuple(float(w) for w in head_weights)
+        self.scale = scale
+
+    def forward(
+        self,
+        outputs: Sequence[torch.Tensor],
+        target: torch.Tensor,
+        gt_points: Sequence[torch.Tensor] | None = None,
+        epoch: int = 0,
+    ) -> dict[str, torch.Tensor]:
+        """Loss and per-head parts; ``gt_points`` and ``epoch`` are accepted for a common interface."""
+        scaled = target.float() * self.scale
+        total = outputs[0].new_zeros((), dtype=torch.float32)
+        parts = {}
+        for k, (out, weight) in enumerate(zip(outputs, self.head_weights)):
+            term = F.mse_loss(out.float(), scaled)
+            total = total + weight * term
+            parts["mse" if k == 0 else f"aux{k}"] = term.detach()
+        return {"loss": total, **parts}
