@@ -1,0 +1,250 @@
+"""Training data pipeline speed at UP-COUNT size: samples/s per worker, split by stage.
+
+Writes a small UP-COUNT tree of 4K JPEGs (textured, ~4 MB each like real frames) into a temporary
+folder, then, in one process with one OpenCV / torch thread (what a DataLoader worker has):
+
+1. JPEG decode: OpenCV vs simplejpeg on the same files (when simplejpeg is installed);
+2. each augmentation transform alone, and its expected cost per sample;
+3. the training pipeline stage by stage, with the default augmentation and mosaic p:
+   decode (image + labels, 1 + 3 frames for a mosaic), mosaic, augment, pad + normalise, and
+   Gaussian targets (dotloc.targets.gaussian_targets on CPU);
+4. the DotDataset end to end, and through a DataLoader with ``--workers`` processes.
+
+Usage: python benchmarks/bench_data.py [--samples 24] [--frames 8] [--points 300] [--workers 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import os
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+import albumentations as A
+import cv2
+import numpy as np
+import torch
+
+from dotloc.data import DotDataModule, collate_samples, read_image
+from dotloc.data.augment import augment, seed_augmentation
+from dotloc.data.images import jpeg_decoder
+from dotloc.data.mosaic import mosaic
+from dotloc.data.network_input import fit_to_network, to_chw_uint8
+from dotloc.targets import gaussian_targets
+
+FRAME = (3840, 2160)
+NETWORK = (3840, 2176)
+MASK = (960, 544)
+
+
+def textured_frame(seed: int) -> np.ndarray:
+    """A 4K RGB frame with smooth structure and sensor-like noise (compresses like a photo)."""
+    rng = np.random.default_rng(seed)
+    low = rng.integers(0, 255, (135, 240, 3), dtype=np.uint8)
+    image = cv2.resize(low, FRAME, interpolation=cv2.INTER_CUBIC).astype(np.int16)
+    image += rng.normal(0, 12, image.shape).astype(np.int16)
+    return np.clip(image, 0, 255).astype(np.uint8)
+
+
+def write_tree(root: Path, frames: int, points: int) -> list[Path]:
+    """An UP-COUNT tree with one training sequence of ``frames`` 4K frames."""
+    (root / "train.txt").write_text("0001\n")
+    rng = np.random.default_rng(0)
+    paths = []
+    for i in range(frames):
+        stem = f"0001__{i:04d}__60.0"
+        image_path = root / "images" / "0001" / f"{stem}.jpg"
+        image_path.parent.mkdir(parents=True, exist_ok=True)
+        cv2.imwrite(str(image_path), textured_frame(i), [cv2.IMWRITE_JPEG_QUALITY, 92])
+        label = root / "labels" / "0001" / f"{stem}.txt"
+        label.parent.mkdir(parents=True, exist_ok=True)
+        xy = rng.uniform(0, [FRAME[0] - 1, FRAME[1] - 1], (points, 2))
+        label.write_text("".join(f"{x:.1f} {y:.1f}\n" for x, y in xy))
+        paths.append(image_path)
+    return paths
+
+
+def bench_decoders(paths: list[Path], repeats: int = 3) -> None:
+    print(
+        f"\nJPEG decode, {FRAME[0]}x{FRAME[1]}, mean of {len(paths) * repeats} decodes "
+        f"(files {np.mean([p.stat().st_size for p in paths]) / 1e6:.1f} MB):"
+    )
+    decoders = ["opencv"] + (["simplejpeg"] if jpeg_decoder() == "simplejpeg" else [])
+    for decoder in decoders:
+        read_image(paths[0], decoder=decoder)
+        start = time.perf_counter()
+        for _ in range(repeats):
+            for path in paths:
+                read_image(path, decoder=decoder)
+        ms = (time.perf_counter() - start) / (len(paths) * repeats) * 1000
+        print(f"  {decoder:<11} {ms:7.1f} ms  (RGB out)")
+
+
+def bench_stages(dm: DotDataModule, samples: int, device_normalise: bool) -> float:
+    dataset = dm.build_dataset("train")
+    mosaic_set = dataset.source
+    reader = mosaic_set.source
+    compose = dataset.augmentation
+    seed_augmentation(compose, np.random.default_rng(0))
+    rng = np.random.default_rng(0)
+    times = {"decode": 0.0, "mosaic": 0.0, "augment": 0.0, "pad_normalise": 0.0, "targets": 0.0}
+    n_mosaic = 0
+    for i in range(samples):
+        t0 = time.perf_counter()
+        use_mosaic = rng.random() < dm.mosaic_config.p
+        indices = [i % len(reader)] + (list(rng.choice(len(reader), 3)) if use_mosaic else [])
+        raws = [reader[int(j)] for j in indices]
+        t1 = time.perf_counter()
+        raw = raws[0]
+        image, points = raw["image"], raw["points"]
+        if use_mosaic:
+            n_mosaic += 1
+            image, points = mosaic([(r["image"], r["points"]) for r in raws], FRAME, rng)
+        t2 = time.perf_counter()
+        image, points = augment(compose, image, points)
+        t3 = time.perf_counter()
+        image, points, _ = fit_to_network(image, points, dm.image_size, dm.pad_mode)
+        tensor = to_chw_uint8(image) if device_normalise else dataset.normalizer(image)
+        t4 = time.perf_counter()
+        gaussian_targets([torch.from_numpy(points)], dm.image_size, dm.mask_size)
+        t5 = time.perf_counter()
+        for key, dt in zip(times, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4)):
+            times[key] += dt
+        del tensor
+    total = sum(times.values())
+    label = (
+        "uint8, normalised on the device"
+        if device_normalise
+        else "float32 normalised in the worker"
+    )
+    print(f"\nTraining pipeline by stage ({samples} samples, {n_mosaic} mosaics, {label}):")
+    for key, value in times.items():
+        print(f"  {key:<14} {value / samples * 1000:8.1f} ms/sample  {100 * value / total:5.1f} %")
+    print(
+        f"  {'total':<14} {total / samples * 1000:8.1f} ms/sample  -> {samples / total:.2f} samples/s per worker"
+    )
+    return samples / total
+
+
+def bench_transforms(dm: DotDataModule, repeats: int = 2) -> None:
+    """Each augmentation transform alone on one 4K frame, and its expected cost per sample."""
+    compose = dm.build_dataset("train").augmentation
+    image = textured_frame(99)
+    points = np.random.default_rng(0).uniform(0, [FRAME[0] - 1, FRAME[1] - 1], (300, 2))
+    points = points.astype(np.float32)
+    rows = []
+    for transform in compose.transforms:
+        children = getattr(transform, "transforms", None)
+        if children is None:
+            rows.append((transform, transform.p))
+            continue
+        weights = sum(child.p for child in children)
+        rows += [(child, transform.p * child.p / weights) for child in children]
+    print(f"\nAugmentation transforms alone ({FRAME[0]}x{FRAME[1]}, mean of {repeats}):")
+    expected = 0.0
+    for transform, probability in rows:
+        single = copy.deepcopy(transform)
+        single.p = 1.0
+        with warnings.catch_warnings():  # pixel-only transforms: "no transform for keypoints"
+            warnings.simplefilter("ignore", UserWarning)
+            alone = A.Compose([single], keypoint_params=A.KeypointParams(format="xy"))
+        seed_augmentation(alone, np.random.default_rng(0))
+        alone(image=image, keypoints=points)
+        start = time.perf_counter()
+        for _ in range(repeats):
+            alone(image=image, keypoints=points)
+        ms = (time.perf_counter() - start) / repeats * 1000
+        expected += ms * probability
+        name = type(transform).__name__
+        print(
+            f"  {name:<18} {ms:7.1f} ms when applied, p {probability:.3f} -> "
+            f"{ms * probability:6.1f} ms/sample"
+        )
+    print(f"  {'expected':<18} {expected:7.1f} ms/sample")
+
+
+def bench_loader(dm: DotDataModule, samples: int, workers: int) -> None:
+    dataset = dm.build_dataset("train")
+    if workers == 0:
+        dataset[0]
+        start = time.perf_counter()
+        for i in range(samples):
+            dataset[i % len(dataset)]
+        rate = samples / (time.perf_counter() - start)
+        print(f"  DotDataset, main process:         {rate:.2f} samples/s")
+        return
+    loader = torch.utils.data.DataLoader(
+        dataset,
+        batch_size=1,
+        shuffle=True,
+        num_workers=workers,
+        collate_fn=collate_samples,
+        persistent_workers=True,
+        prefetch_factor=2,
+    )
+    iterator = iter(loader)
+    for _ in range(workers):  # let every worker start and deliver once
+        next(iterator)
+    start = time.perf_counter()
+    count = 0
+    while count < samples:
+        try:
+            next(iterator)
+        except StopIteration:
+            iterator = iter(loader)
+            continue
+        count += 1
+    rate = samples / (time.perf_counter() - start)
+    print(
+        f"  DataLoader, {workers} workers:             {rate:.2f} samples/s ({rate / workers:.2f} per worker, "
+        f"{os.cpu_count()} CPU cores)"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=24, help="samples per measurement")
+    parser.add_argument("--frames", type=int, default=8, help="4K frames written")
+    parser.add_argument("--points", type=int, default=300, help="head points per frame")
+    parser.add_argument("--workers", type=int, default=2, help="DataLoader workers (0: skip)")
+    args = parser.parse_args()
+    cv2.setNumThreads(1)
+    torch.set_num_threads(1)
+    with tempfile.TemporaryDirectory(prefix="bench_data_") as tmp:
+        root = Path(tmp)
+        start = time.perf_counter()
+        paths = write_tree(root, args.frames, args.points)
+        print(
+            f"wrote {args.frames} frames of {FRAME[0]}x{FRAME[1]} with {args.points} points each "
+            f"in {time.perf_counter() - start:.1f} s; JPEG decoder in use: {jpeg_decoder()}"
+        )
+        bench_decoders(paths)
+        dm = DotDataModule(
+            "upcount", root, NETWORK, MASK, batch_size=8, num_workers=0, frame_size=FRAME
+        )
+        bench_transforms(dm)
+        bench_stages(dm, args.samples, device_normalise=False)
+        bench_stages(
+            DotDataModule(
+                "upcount",
+                root,
+                NETWORK,
+                MASK,
+                num_workers=0,
+                frame_size=FRAME,
+                normalize_on_device=True,
+            ),
+            args.samples,
+            device_normalise=True,
+        )
+        print("\nEnd to end (default augmentation, mosaic p 0.8, float32 normalised):")
+        bench_loader(dm, args.samples, 0)
+        if args.workers:
+            bench_loader(dm, args.samples, args.workers)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,22 @@
+# The synthetic set (dotloc.data.synthetic), generated into root on first use in the UP-COUNT
+# layout: preset "small" frames 512x288 (= 9 x 32, so no padding), masks 128x72 (factor 4).
+# mean/std null: the set's own statistics, from its manifest. Everything not set here is as in
+# upcount.yaml.
+defaults:
+  - upcount
+  - _self_
+
+dataset: synthetic
+root: ${paths.data_dir}/synthetic
+image_size: [512, 288]
+mask_size: [128, 72]
+frame_size: [512, 288]
+num_workers: 2
+synthetic:                   # generator options (dotloc.data.synthetic.SyntheticConfig)
+  preset: small
+  n_train_sequences: 24
+  n_val_sequences: 6
+  n_test_sequences: 6
+  frames_per_sequence: 8
+  eval_frames_per_sequence: 6
+  seed: 0

@@ -1,0 +1,52 @@
+# UP-COUNT (Zenodo doi 10.5281/zenodo.12683104): 3840x2160 frames, padded to 3840x2176 (a
+# multiple of 32), masks 960x544 (factor 4). Training: mosaic, then the authors' augmentation.
+_target_: dotloc.data.DotDataModule
+_convert_: all
+dataset: upcount
+root: ${paths.data_dir}/upcount
+image_size: [3840, 2176]
+mask_size: [960, 544]
+frame_size: [3840, 2160]
+on_size_mismatch: raise      # raise | resize | pad (frames of another size)
+pad_mode: pad                # pad (the paper) | resize (the authors' code: 2160 -> 2176)
+mean: null                   # null: the dataset's own statistics (method.md)
+std: null
+normalize_on_device: false   # true: uint8 batches, normalised on the GPU after transfer
+batch_size: 8
+eval_batch_size: null        # null: batch_size
+num_workers: 8
+train_every_nth: 1
+fold: null
+on_error: raise              # raise | skip (unreadable samples skipped with a warning, counted)
+max_samples: null            # int, or {train: n, val: n, test: n}: the first n frames
+predict_path: null
+drop_last: true
+mosaic:
+  p: 0.8
+  split_range: [0.3, 0.7]
+augment:
+  enabled: true
+  hflip_p: 0.5
+  vflip_p: 0.5
+  quarter_turn_p: 0.25       # 90/270 deg; a 16:9 frame is fitted back (crop + black bars)
+  rotate_p: 0.5
+  rotate_limit: 30.0
+  noise_p: 0.5               # one of ISO noise / Gaussian noise
+  iso_noise_weight: 0.5
+  iso_color_shift: [0.01, 0.05]
+  iso_intensity: [0.1, 0.5]
+  gauss_noise_weight: 0.5
+  gauss_std: [0.0124, 0.0277] # albumentations 1.x var_limit (10, 50) in 0..255
+  color_p: 0.5               # one of colour jitter / RGB shift
+  color_jitter_weight: 0.7
+  brightness: 0.8
+  contrast: 0.2
+  saturation: 0.2
+  hue: 0.1
+  rgb_shift_weight: 0.3
+  rgb_shift: 30.0
+  gamma_p: 0.8
+  gamma_limit: [40.0, 220.0]
+  crop_p: 0.4                # random resized crop back to image_size
+  crop_scale: [0.5, 1.0]
+  crop_ratio: [1.0, 1.0]     # crop width / height (the authors: square, stretched to 16:9)

@@ -1,0 +1,251 @@
+"""Training augmentation: the authors' keypoint-aware albumentations recipe plus the D4 group.
+
+method.md's list (the authors' code): flips, rotation +-30 deg with black border, one of ISO /
+Gaussian noise (p 0.5), one of colour jitter (0.8, 0.2, 0.2, 0.1; weight 0.7) / RGB shift +-30
+(weight 0.3) (p 0.5), random gamma 40..220 (p 0.8), random resized crop scale 0.5..1 ratio 1
+(p 0.4) to the network input size. The paper adds the flip-and-rotate group of a camera looking
+straight down: horizontal and vertical flips and quarter turns. A quarter turn of a frame that
+is not square is fitted back into the frame (random crop of the long side, black bars on the
+short one), so every sample keeps its size.
+
+Every probability and range is a field of :class:`AugmentConfig` (``augment:`` in the data
+config). Note that the crop's ``ratio`` is its width / height, as in albumentations: with the
+authors' (1, 1) the crop is square and is stretched to the 16:9 network input.
+
+Randomness: albumentations 2.x gives each transform of a seeded Compose the *same* seed, which
+makes e.g. the two flips always agree; :func:`seed_augmentation` instead hands one shared
+generator pair to all of them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import random
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import albumentations as A
+import cv2
+import numpy as np
+from albumentations.augmentations.geometric import functional as fgeometric
+
+from dotloc.errors import ConfigError
+
+# albumentations 1.x GaussNoise(var_limit=(10, 50)) on 0..255, as std in 0..1 (2.x's unit)
+AUTHORS_GAUSS_STD = (10**0.5 / 255, 50**0.5 / 255)
+
+
+@dataclass(frozen=True)
+class AugmentConfig:
+    """Probabilities and ranges of the training augmentation (defaults: the authors' + D4)."""
+
+    enabled: bool = True
+    hflip_p: float = 0.5
+    vflip_p: float = 0.5
+    quarter_turn_p: float = 0.25
+    rotate_p: float = 0.5
+    rotate_limit: float = 30.0
+    noise_p: float = 0.5
+    iso_noise_weight: float = 0.5
+    iso_color_shift: tuple[float, float] = (0.01, 0.05)
+    iso_intensity: tuple[float, float] = (0.1, 0.5)
+    gauss_noise_weight: float = 0.5
+    gauss_std: tuple[float, float] = AUTHORS_GAUSS_STD
+    color_p: float = 0.5
+    color_jitter_weight: float = 0.7
+    brightness: float = 0.8
+    contrast: float = 0.2
+    saturation: float = 0.2
+    hue: float = 0.1
+    rgb_shift_weight: float = 0.3
+    rgb_shift: float = 30.0
+    gamma_p: float = 0.8
+    gamma_limit: tuple[float, float] = (40.0, 220.0)
+    crop_p: float = 0.4
+    crop_scale: tuple[float, float] = (0.5, 1.0)
+    crop_ratio: tuple[float, float] = (1.0, 1.0)
+
+    def __post_init__(self) -> None:
+        for field in dataclasses.fields(self):
+            value = getattr(self, field.name)
+            if field.name == "enabled":
+                if not isinstance(value, bool):
+                    raise ConfigError(f"data.augment.enabled: must be true or false, got {value!r}")
+                continue
+            if isinstance(field.default, tuple):
+                try:
+                    pair = tuple(float(v) for v in value)
+                except (TypeError, ValueError):
+                    pair = ()
+                if len(pair) != 2 or pair[0] > pair[1]:
+                    raise ConfigError(
+                        f"data.augment.{field.name}: must be a range [low, high], got {value!r}"
+                    )
+                object.__setattr__(self, field.name, pair)
+                continue
+            try:
+                number = float(value)
+            except (TypeError, ValueError):
+                raise ConfigError(
+                    f"data.augment.{field.name}: must be a number, got {value!r}"
+                ) from None
+            if field.name.endswith("_p") and not 0.0 <= number <= 1.0:
+                raise ConfigError(
+                    f"data.augment.{field.name}: a probability in 0..1, got {value!r}"
+                )
+            if number < 0:
+                raise ConfigError(f"data.augment.{field.name}: must be >= 0, got {value!r}")
+            object.__setattr__(self, field.name, number)
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any] | AugmentConfig | None) -> AugmentConfig:
+        """Build from a dict (e.g. a Hydra node); unknown keys are a ConfigError listing the known."""
+        if isinstance(values, AugmentConfig):
+            return values
+        values = dict(values or {})
+        known = [f.name for f in dataclasses.fields(cls)]
+        unknown = sorted(set(values) - set(known))
+        if unknown:
+            raise ConfigError(f"data.augment: unknown option(s) {unknown}; known options: {known}")
+        return cls(**values)
+
+
+class QuarterTurn(A.DualTransform):
+    """Rotate by 90 or 270 degrees and fit the result back into the frame's width and height.
+
+    A square frame is simply turned. A W x H frame turned becomes H x W: its long side is
+    cropped at a random offset and its short side padded with black at a random offset, so the
+    output is W x H again. Keypoints follow; those cropped away are removed by Compose.
+    """
+
+    def __init__(self, p: float = 0.5) -> None:
+        super().__init__(p=p)
+
+    def get_params_dependent_on_data(
+        self, params: dict[str, Any], data: dict[str, Any]
+    ) -> dict[str, Any]:
+        """Turn (1 = 90 deg CCW, 3 = 270 deg) and crop / pad offsets of the turned frame."""
+        height, width = params["shape"][:2]
+        turned_h, turned_w = width, height
+        return {
+            "factor": 1 if self.py_random.random() < 0.5 else 3,
+            "crop_x": self.py_random.randint(0, max(0, turned_w - width)),
+            "crop_y": self.py_random.randint(0, max(0, turned_h - height)),
+            "pad_x": self.py_random.randint(0, max(0, width - turned_w)),
+            "pad_y": self.py_random.randint(0, max(0, height - turned_h)),
+        }
+
+    def apply(
+        self,
+        img: np.ndarray,
+        factor: int,
+        crop_x: int,
+        crop_y: int,
+        pad_x: int,
+        pad_y: int,
+        **params: Any,
+    ) -> np.ndarray:
+        """Turn the image, then crop / pad it to its own size."""
+        height, width = img.shape[:2]
+        turned = fgeometric.rot90(img, factor)[crop_y : crop_y + height, crop_x : crop_x + width]
+        out = np.zeros_like(img)
+        out[pad_y : pad_y + turned.shape[0], pad_x : pad_x + turned.shape[1]] = turned
+        return out
+
+    def apply_to_keypoints(
+        self,
+        keypoints: np.ndarray,
+        factor: int,
+        crop_x: int,
+        crop_y: int,
+        pad_x: int,
+        pad_y: int,
+        **params: Any,
+    ) -> np.ndarray:
+        """Turn the keypoints with the image, then shift them by the crop and pad offsets."""
+        turned = fgeometric.keypoints_rot90(keypoints, factor, params["shape"])
+        turned[:, 0] += pad_x - crop_x
+        turned[:, 1] += pad_y - crop_y
+        return turned
+
+    def get_transform_init_args_names(self) -> tuple[str, ...]:
+        """Arguments that albumentations' serialisation records."""
+        return ()
+
+
+def build_augmentation(config: AugmentConfig, image_size: tuple[int, int]) -> A.Compose | None:
+    """The training Compose for ``config``, cropping to ``image_size`` (w, h); None if disabled.
+
+    Call it with ``image=`` (H x W x 3 uint8) and ``keypoints=`` ((N, 2) float32 x, y); keypoints
+    leaving the image (crop, rotation) are removed: they left the picture.
+    """
+    if not config.enabled:
+        return None
+    width, height = image_size
+    transforms = [
+        A.HorizontalFlip(p=config.hflip_p),
+        A.VerticalFlip(p=config.vflip_p),
+        QuarterTurn(p=config.quarter_turn_p),
+        A.Rotate(
+            limit=config.rotate_limit,
+            border_mode=cv2.BORDER_CONSTANT,
+            fill=0,
+            p=config.rotate_p,
+        ),
+        A.OneOf(
+            [
+                A.ISONoise(
+                    color_shift=config.iso_color_shift,
+                    intensity=config.iso_intensity,
+                    p=config.iso_noise_weight,
+                ),
+                A.GaussNoise(std_range=config.gauss_std, p=config.gauss_noise_weight),
+            ],
+            p=config.noise_p,
+        ),
+        A.OneOf(
+            [
+                A.ColorJitter(
+                    brightness=config.brightness,
+                    contrast=config.contrast,
+                    saturation=config.saturation,
+                    hue=config.hue,
+                    p=config.color_jitter_weight,
+                ),
+                A.RGBShift(
+                    r_shift_limit=config.rgb_shift,
+                    g_shift_limit=config.rgb_shift,
+                    b_shift_limit=config.rgb_shift,
+                    p=config.rgb_shift_weight,
+                ),
+            ],
+            p=config.color_p,
+        ),
+        A.RandomGamma(gamma_limit=config.gamma_limit, p=config.gamma_p),
+        A.RandomResizedCrop(
+            size=(height, width), scale=config.crop_scale, ratio=config.crop_ratio, p=config.crop_p
+        ),
+    ]
+    return A.Compose(
+        transforms, keypoint_params=A.KeypointParams(format="xy", remove_invisible=True)
+    )
+
+
+def seed_augmentation(compose: A.Compose, rng: np.random.Generator) -> None:
+    """Give every transform of ``compose`` one shared generator pair drawn from ``rng``."""
+    seed = int(rng.integers(2**63))
+    compose.set_random_state(np.random.default_rng(seed), random.Random(seed))
+
+
+def augment(
+    compose: A.Compose | None, image: np.ndarray, points: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Run ``compose`` on one image and its (N, 2) points; returns the new image and points."""
+    if compose is None:
+        return image, points
+    out = compose(image=image, keypoints=points)
+    kept = np.asarray(out["keypoints"], dtype=np.float32)
+    if kept.size == 0:
+        return out["image"], np.zeros((0, 2), dtype=np.float32)
+    return out["image"], np.ascontiguousarray(kept[:, :2])

@@ -1,0 +1,331 @@
+"""The LightningDataModule: readers, mosaic, augmentation and loaders of one dataset.
+
+Training: reader -> mosaic (p 0.8) -> augmentation -> pad / resize -> normalise. Validation,
+test and prediction: reader -> pad / resize -> normalise. Batches are dicts, see
+:func:`dotloc.data.collate.collate_samples`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import torch
+from lightning.pytorch import LightningDataModule
+from torch.utils.data import DataLoader, Dataset
+
+from dotloc.data.augment import AugmentConfig, build_augmentation
+from dotloc.data.collate import collate_samples
+from dotloc.data.dronecrowd import N_FOLDS, DroneCrowdDataset
+from dotloc.data.dronecrowd import missing_root_message as dronecrowd_missing
+from dotloc.data.folder import ImageFolderDataset
+from dotloc.data.frames import SIZE_MISMATCH
+from dotloc.data.issues import IssueLog
+from dotloc.data.mosaic import MosaicConfig, MosaicDataset
+from dotloc.data.network_input import PAD_MODES, Normalizer, normalize_batch
+from dotloc.data.pipeline import ON_ERROR, DotDataset
+from dotloc.data.stats import DATASET_STATS
+from dotloc.data.upcount import UpCountDataset
+from dotloc.data.upcount import missing_root_message as upcount_missing
+from dotloc.errors import ConfigError, DataError
+
+DATASETS = ("upcount", "dronecrowd", "synthetic")
+_STAGE_SPLITS = {
+    "fit": ("train", "val"),
+    "validate": ("val",),
+    "test": ("test",),
+    "predict": ("predict",),
+    None: ("train", "val", "test"),
+}
+
+
+def _pair(value: Any, option: str) -> tuple[int, int]:
+    try:
+        width, height = (int(v) for v in value)
+    except (TypeError, ValueError):
+        raise ConfigError(f"data.{option}: must be [width, height], got {value!r}") from None
+    if width < 1 or height < 1:
+        raise ConfigError(f"data.{option}: must be positive, got {value!r}")
+    return width, height
+
+
+class DotDataModule(LightningDataModule):
+    """Loaders of UP-COUNT, DroneCrowd or the synthetic set for dot localisation.
+
+    Args:
+        dataset: ``upcount``, ``dronecrowd`` or ``synthetic`` (UP-COUNT layout, generated into
+            ``root`` by :func:`dotloc.data.synthetic.ensure_synthetic` from ``synthetic``).
+        root: the dataset folder.
+        image_size: network input (w, h), e.g. (3840, 2176).
+        mask_size: target mask (w, h), e.g. (960, 544); ``image_size / mask_size`` is the factor.
+        batch_size: training batch size; ``eval_batch_size`` for the other loaders (default same).
+        num_workers: loader processes (persistent when > 0); pin_memory when CUDA is available.
+        augment: :class:`~dotloc.data.augment.AugmentConfig` fields.
+        mosaic: :class:`~dotloc.data.mosaic.MosaicConfig` fields (``p``, ``split_range``).
+        fold: DroneCrowd: the authors' fold 0..4, or None for the official split.
+        train_every_nth: keep every n-th training frame (the authors: 4 on DroneCrowd).
+        pad_mode: ``pad`` (the paper) or ``resize`` (the authors' code) to ``image_size``.
+        frame_size: expected (w, h) of the frames (None: any); ``on_size_mismatch`` says what to
+            do with others: ``raise``, ``resize`` or ``pad``.
+        mean, std: RGB normalisation in 0..1; None: the dataset's own (synthetic: its manifest).
+        normalize_on_device: loaders yield uint8 images and :meth:`on_after_batch_transfer`
+            normalises them on the device (4x less to copy and no float work in the workers).
+        on_error: ``raise`` on an unreadable sample, or ``skip`` it with a warning (counted and
+            reported when a stage ends).
+        max_samples: keep the first n frames of every split (int) or per split (dict).
+        predict_path: folder, glob or file of images for the predict loader.
+        synthetic: the generator's options (dataset ``synthetic`` only).
+        drop_last: drop the last incomplete training batch (kept when the set is smaller than
+            one batch, so tiny sets still train).
+    """
+
+    def __init__(
+        self,
+        dataset: str,
+        root: str | Path,
+        image_size: Sequence[int],
+        mask_size: Sequence[int],
+        batch_size: int = 8,
+        num_workers: int = 4,
+        augment: Mapping[str, Any] | None = None,
+        mosaic: Mapping[str, Any] | None = None,
+        fold: int | None = None,
+        train_every_nth: int = 1,
+        pad_mode: str = "pad",
+        frame_size: Sequence[int] | None = None,
+        on_size_mismatch: str = "raise",
+        mean: Sequence[float] | None = None,
+        std: Sequence[float] | None = None,
+        normalize_on_device: bool = False,
+        on_error: str = "raise",
+        max_samples: int | Mapping[str, int] | None = None,
+        predict_path: str | None = None,
+        synthetic: Mapping[str, Any] | None = None,
+        eval_batch_size: int | None = None,
+        drop_last: bool = True,
+    ) -> None:
+        super().__init__()
+        if dataset not in DATASETS:
+            raise ConfigError(
+                f"data.dataset: unknown dataset {dataset!r}; choose one of {DATASETS}"
+            )
+        if pad_mode not in PAD_MODES:
+            raise ConfigError(f"data.pad_mode: got {pad_mode!r}; choose one of {PAD_MODES}")
+        if on_error not in ON_ERROR:
+            raise ConfigError(f"data.on_error: got {on_error!r}; choose one of {ON_ERROR}")
+        if on_size_mismatch not in SIZE_MISMATCH:
+            raise ConfigError(
+                f"data.on_size_mismatch: got {on_size_mismatch!r}; choose one of {SIZE_MISMATCH}"
+            )
+        if fold not in (None, -1) and fold not in range(N_FOLDS):
+            raise ConfigError(
+                f"data.fold: got {fold!r}; use 0..{N_FOLDS - 1}, or null for the official split"
+            )
+        if not isinstance(train_every_nth, int) or train_every_nth < 1:
+            raise ConfigError(f"data.train_every_nth: got {train_every_nth!r}; use an integer >= 1")
+        if (mean is None) != (std is None):
+            raise ConfigError("data.mean and data.std: give both, or neither for the dataset's own")
+        self.dataset = dataset
+        self.root = Path(root)
+        self._image_size = _pair(image_size, "image_size")
+        self._mask_size = _pair(mask_size, "mask_size")
+        fx, fy = (i / m for i, m in zip(self._image_size, self._mask_size))
+        if fx != fy or fx != int(fx) or fx < 1:
+            raise ConfigError(
+                f"data.image_size {list(self._image_size)} / data.mask_size "
+                f"{list(self._mask_size)}: must be the same integer factor in x and y"
+            )
+        self._factor = int(fx)
+        self.batch_size = int(batch_size)
+        self.eval_batch_size = int(eval_batch_size or batch_size)
+        self.num_workers = int(num_workers)
+        self.augment_config = AugmentConfig.from_mapping(augment)
+        self.mosaic_config = MosaicConfig.from_mapping(mosaic)
+        self.fold = None if fold is None or fold == -1 else int(fold)
+        self.train_every_nth = int(train_every_nth)
+        self.pad_mode = pad_mode
+        self.frame_size = None if frame_size is None else _pair(frame_size, "frame_size")
+        self.on_size_mismatch = on_size_mismatch
+        self._stats = None if mean is None else (tuple(map(float, mean)), tuple(map(float, std)))
+        self.normalize_on_device = bool(normalize_on_device)
+        self.on_error = on_error
+        self.max_samples = max_samples
+        self.predict_path = predict_path
+        self.synthetic = dict(synthetic or {})
+        self.drop_last = bool(drop_last)
+        self.datasets: dict[str, DotDataset] = {}
+        self.save_hyperparameters()
+
+    # ---- sizes and statistics -------------------------------------------------------------
+
+    @property
+    def image_size(self) -> tuple[int, int]:
+        """Network input (w, h)."""
+        return self._image_size
+
+    @property
+    def mask_size(self) -> tuple[int, int]:
+        """Target mask (w, h)."""
+        return self._mask_size
+
+    @property
+    def factor(self) -> int:
+        """Input / mask reduction factor f."""
+        return self._factor
+
+    @property
+    def mean(self) -> tuple[float, float, float]:
+        """RGB mean in 0..1 used for normalisation."""
+        return self._resolve_stats()[0]
+
+    @property
+    def std(self) -> tuple[float, float, float]:
+        """RGB std in 0..1 used for normalisation."""
+        return self._resolve_stats()[1]
+
+    def _resolve_stats(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        if self._stats is None:
+            if self.dataset == "synthetic":
+                from dotloc.data.synthetic import read_stats
+
+                self._stats = tuple(tuple(map(float, v)) for v in read_stats(self._data_root()))
+            else:
+                self._stats = DATASET_STATS[self.dataset]
+        return self._stats
+
+    def _data_root(self) -> Path:
+        """The folder the readers read (generating the synthetic set first when needed)."""
+        if self.dataset == "synthetic":
+            from dotloc.data.synthetic import ensure_synthetic
+
+            return Path(ensure_synthetic(self.root, self.synthetic))
+        if not self.root.is_dir():
+            message = upcount_missing if self.dataset == "upcount" else dronecrowd_missing
+            raise DataError(message(self.root))
+        return self.root
+
+    # ---- Lightning hooks --------------------------------------------------------------------
+
+    def prepare_data(self) -> None:
+        """Generate the synthetic set (once, on the main process); real sets are checked in setup."""
+        if self.dataset == "synthetic":
+            self._data_root()
+
+    def setup(self, stage: str | None = None) -> None:
+        """Build the datasets the stage needs (fit: train + val; validate; test; predict)."""
+        if stage not in _STAGE_SPLITS:
+            raise ConfigError(f"DotDataModule.setup: unknown stage {stage!r}")
+        for split in _STAGE_SPLITS[stage]:
+            if split not in self.datasets:
+                self.datasets[split] = self.build_dataset(split)
+
+    def build_dataset(self, split: str) -> DotDataset:
+        """The network-ready dataset of ``split`` (train, val, test or predict)."""
+        issues = IssueLog(f"{self.dataset}/{split}")
+        source = self._reader(split, issues)
+        normalizer = None if self.normalize_on_device else Normalizer(self.mean, self.std)
+        train = split == "train"
+        if train and self.mosaic_config.p > 0:
+            source = MosaicDataset(source, self.mosaic_config, self.on_error, issues)
+        return DotDataset(
+            source,
+            self.image_size,
+            self.pad_mode,
+            normalizer,
+            build_augmentation(self.augment_config, self.image_size) if train else None,
+            train=train,
+            keep_orig_points=split in ("val", "test"),
+            on_error=self.on_error,
+            issues=issues,
+        )
+
+    def _limit(self, split: str) -> int | None:
+        if isinstance(self.max_samples, Mapping):
+            value = self.max_samples.get(split)
+        else:
+            value = self.max_samples
+        return None if value is None else int(value)
+
+    def _reader(self, split: str, issues: IssueLog) -> Dataset:
+        limit = self._limit(split)
+        if split == "predict":
+            if self.predict_path is None:
+                raise ConfigError("data.predict_path: set it to a folder, glob or file of images")
+            return ImageFolderDataset(self.predict_path, limit)
+        every_nth = self.train_every_nth if split == "train" else 1
+        root = self._data_root()
+        if self.dataset == "dronecrowd":
+            return DroneCrowdDataset(
+                root,
+                split,
+                self.fold,
+                every_nth,
+                self.frame_size,
+                self.on_size_mismatch,
+                self.on_error,
+                limit,
+                issues,
+            )
+        if self.fold is not None:
+            raise ConfigError(f"data.fold: folds exist for DroneCrowd only, not {self.dataset}")
+        return UpCountDataset(
+            root,
+            split,
+            self.frame_size,
+            self.on_size_mismatch,
+            self.on_error,
+            limit,
+            issues,
+            name=self.dataset,
+            every_nth=every_nth,
+        )
+
+    def _loader(self, split: str, shuffle: bool) -> DataLoader:
+        if split not in self.datasets:  # used without a Trainer, or setup() skipped
+            self.datasets[split] = self.build_dataset(split)
+        dataset = self.datasets[split]
+        batch_size = self.batch_size if split == "train" else self.eval_batch_size
+        return DataLoader(
+            dataset,
+            batch_size=batch_size,
+            shuffle=shuffle,
+            drop_last=split == "train" and self.drop_last and len(dataset) > batch_size,
+            num_workers=self.num_workers,
+            persistent_workers=self.num_workers > 0,
+            pin_memory=torch.cuda.is_available(),
+            collate_fn=collate_samples,
+        )
+
+    def train_dataloader(self) -> DataLoader:
+        """Shuffled, augmented training batches."""
+        return self._loader("train", shuffle=True)
+
+    def val_dataloader(self) -> DataLoader:
+        """Validation batches, in order, with ``orig_points``."""
+        return self._loader("val", shuffle=False)
+
+    def test_dataloader(self) -> DataLoader:
+        """Test batches, in order, with ``orig_points``."""
+        return self._loader("test", shuffle=False)
+
+    def predict_dataloader(self) -> DataLoader:
+        """Batches of the images at ``predict_path`` (no labels)."""
+        return self._loader("predict", shuffle=False)
+
+    def on_after_batch_transfer(self, batch: Any, dataloader_idx: int) -> Any:
+        """Normalise uint8 images on the device when ``normalize_on_device`` is set."""
+        image = batch.get("image") if isinstance(batch, dict) else None
+        if image is not None and image.dtype == torch.uint8:
+            batch["image"] = normalize_batch(batch["image"], self.mean, self.std)
+        return batch
+
+    def teardown(self, stage: str | None = None) -> None:
+        """Report what was clipped or skipped (with ``on_error=skip``) so far in the stage's splits."""
+        for split in _STAGE_SPLITS.get(stage, tuple(self.datasets)):
+            if split in self.datasets:
+                self.datasets[split].issues.report()
+
+    def issue_counts(self) -> dict[str, dict[str, int]]:
+        """Per split: points clipped, label files with clipped points, samples skipped so far."""
+        return {split: dataset.issues.counts() for split, dataset in self.datasets.items()}

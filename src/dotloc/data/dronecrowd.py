@@ -1,0 +1,149 @@
+"""DroneCrowd: official splits or the authors' 5 folds over clips, to frame records.
+
+Layout::
+
+    <root>/{train,val,test}_data/images/img<SSS><FFF>.jpg        SSS clip, FFF frame (1-based)
+    <root>/{train,val,test}_data/ground_truth/GT_img<SSS><FFF>.mat
+
+Folds (the authors' code): the clips of all three folders, sorted, shuffled by
+``random.Random(42)``, dealt into 5 parts (``clips[i::5]``); fold k rotates the parts by k and
+takes the first three for training, the fourth for validation and the fifth for testing.
+Training may keep every n-th frame (the authors: n = 4) of the sorted training files.
+"""
+
+from __future__ import annotations
+
+import random
+import re
+from collections import deque
+from pathlib import Path
+
+from dotloc.data.frames import FrameDataset, FrameRecord, number_sequences
+from dotloc.data.issues import IssueLog
+from dotloc.data.labels import read_mat_points
+from dotloc.data.upcount import report_problems
+from dotloc.errors import ConfigError, DataError
+
+SPLITS = ("train", "val", "test")
+N_FOLDS = 5
+FOLD_SEED = 42
+
+LAYOUT = """\
+  <root>/{train,val,test}_data/images/img<SSS><FFF>.jpg       SSS clip, FFF frame
+  <root>/{train,val,test}_data/ground_truth/GT_img<SSS><FFF>.mat"""
+
+_NAME = re.compile(r"^img(\d{3})(\d{3})$")
+
+
+def missing_root_message(root: Path) -> str:
+    """What to tell a user whose DroneCrowd root (or one of its split folders) does not exist."""
+    return (
+        f"DroneCrowd not found at {root}. It is distributed by its authors at "
+        f"github.com/VisDrone/DroneCrowd: download and unpack it so that the root holds\n{LAYOUT}\n"
+        "then point data.root (or paths.data_dir) at it."
+    )
+
+
+def _folder_images(root: Path, folder: str) -> list[Path]:
+    images = root / f"{folder}_data" / "images"
+    if not images.is_dir():
+        raise DataError(missing_root_message(root) + f"\n(missing folder: {images})")
+    return sorted(images.glob("img*.jpg"))
+
+
+def fold_clips(clips: list[str], fold: int) -> dict[str, list[str]]:
+    """The authors' fold ``fold`` (0..4) of the sorted clip ids: {"train", "val", "test": clips}."""
+    if not isinstance(fold, int) or not 0 <= fold < N_FOLDS:
+        raise ConfigError(
+            f"data.fold: got {fold!r}; use 0..{N_FOLDS - 1}, or null for the official split"
+        )
+    shuffled = sorted(clips)
+    random.Random(FOLD_SEED).shuffle(shuffled)
+    parts = deque(shuffled[i::N_FOLDS] for i in range(N_FOLDS))
+    parts.rotate(fold)
+    parts = list(parts)
+    return {
+        "train": [clip for part in parts[:-2] for clip in part],
+        "val": parts[-2],
+        "test": parts[-1],
+    }
+
+
+def dronecrowd_records(
+    root: str | Path,
+    split: str,
+    fold: int | None = None,
+    every_nth: int = 1,
+    on_error: str = "raise",
+) -> list[FrameRecord]:
+    """The frames of one DroneCrowd split, sorted by path (clip, then frame).
+
+    Args:
+        root: the dataset folder.
+        split: ``train``, ``val`` or ``test``.
+        fold: None (or -1) for the official folders, else the authors' fold 0..4.
+        every_nth: keep every n-th frame of the sorted list (the authors train on every 4th).
+        on_error: ``raise`` for a file name off the pattern or a missing ``.mat`` file; ``skip``
+            leaves such frames out with one warning naming them and their count.
+    """
+    root = Path(root)
+    if split not in SPLITS:
+        raise ConfigError(f"DroneCrowd split {split!r}: choose one of {SPLITS}")
+    if not isinstance(every_nth, int) or every_nth < 1:
+        raise ConfigError(f"data.train_every_nth: got {every_nth!r}; use an integer >= 1")
+    if not root.is_dir():
+        raise DataError(missing_root_message(root))
+    if fold is None or fold == -1:
+        images = _folder_images(root, split)
+    else:
+        every = [p for folder in SPLITS for p in _folder_images(root, folder)]
+        clips = fold_clips(sorted({p.stem[3:6] for p in every if _NAME.match(p.stem)}), fold)
+        keep = set(clips[split])
+        # names off the pattern go on, to be reported below
+        images = [p for p in every if not _NAME.match(p.stem) or p.stem[3:6] in keep]
+    images = sorted(images, key=str)[::every_nth]
+    problems: list[str] = []
+    records: list[FrameRecord] = []
+    for image in images:
+        match = _NAME.match(image.stem)
+        if match is None:
+            problems.append(f"{image}: DroneCrowd image names are img<SSS><FFF>.jpg (clip, frame)")
+            continue
+        labels = image.parent.parent / "ground_truth" / f"GT_{image.stem}.mat"
+        if not labels.is_file():
+            problems.append(f"ground-truth file {labels} of image {image} not found")
+            continue
+        records.append(FrameRecord(image, labels, match.group(1), 0, int(match.group(2))))
+    report_problems(problems, on_error, f"DroneCrowd {split}")
+    return number_sequences(records)
+
+
+class DroneCrowdDataset(FrameDataset):
+    """One DroneCrowd split as raw samples (see :mod:`dotloc.data.frames`); altitude is nan.
+
+    Args:
+        root, split, fold, every_nth, on_error: as :func:`dronecrowd_records`.
+        frame_size, on_size_mismatch: as :class:`~dotloc.data.frames.FrameDataset`
+            (DroneCrowd frames are 1920 x 1080).
+        max_samples: keep only the first ``max_samples`` frames (tests, smoke runs).
+        issues: shared counters of clipped points.
+    """
+
+    def __init__(
+        self,
+        root: str | Path,
+        split: str,
+        fold: int | None = None,
+        every_nth: int = 1,
+        frame_size: tuple[int, int] | None = None,
+        on_size_mismatch: str = "raise",
+        on_error: str = "raise",
+        max_samples: int | None = None,
+        issues: IssueLog | None = None,
+    ) -> None:
+        records = dronecrowd_records(root, split, fold, every_nth, on_error)
+        if max_samples is not None:
+            records = number_sequences(records[: int(max_samples)])
+        super().__init__(
+            records, read_mat_points, f"dronecrowd/{split}", frame_size, on_size_mismatch, issues
+        )

@@ -1,0 +1,166 @@
+"""Mosaic (Bochkovskiy et al., 2020) as the authors use it: four frames, one per quadrant.
+
+A split point is drawn at 30..70 % of the output's width and height; each of the four quadrants
+is a random crop, of the quadrant's size, from one of the four frames (black where a frame is
+smaller than its quadrant); the points inside each crop are kept and shifted with it. As in the
+authors' code the mosaic is built from the decoded frames, before augmentation, at the size of
+the sample it replaces, so one mosaic costs four decodes but a single augmentation.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from torch.utils.data import Dataset
+
+from dotloc.data.issues import IssueLog, warn
+from dotloc.data.seeding import ProcessRandom
+from dotloc.errors import ConfigError, DataError
+
+
+@dataclass(frozen=True)
+class MosaicConfig:
+    """Probability of replacing a training sample by a mosaic, and the split point's range."""
+
+    p: float = 0.8
+    split_range: tuple[float, float] = (0.3, 0.7)
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= float(self.p) <= 1.0:
+            raise ConfigError(f"data.mosaic.p: a probability in 0..1, got {self.p!r}")
+        low, high = (float(v) for v in self.split_range)
+        if not 0.0 < low <= high < 1.0:
+            raise ConfigError(
+                f"data.mosaic.split_range: need 0 < low <= high < 1, got {self.split_range!r}"
+            )
+        object.__setattr__(self, "p", float(self.p))
+        object.__setattr__(self, "split_range", (low, high))
+
+    @classmethod
+    def from_mapping(cls, values: Any) -> MosaicConfig:
+        """Build from a dict (e.g. a Hydra node); unknown keys are a ConfigError."""
+        if isinstance(values, MosaicConfig):
+            return values
+        values = dict(values or {})
+        unknown = sorted(set(values) - {"p", "split_range"})
+        if unknown:
+            raise ConfigError(
+                f"data.mosaic: unknown option(s) {unknown}; known: ['p', 'split_range']"
+            )
+        return cls(**values)
+
+
+def mosaic(
+    frames: Sequence[tuple[np.ndarray, np.ndarray]],
+    size: tuple[int, int],
+    rng: np.random.Generator,
+    split_range: tuple[float, float] = (0.3, 0.7),
+) -> tuple[np.ndarray, np.ndarray]:
+    """Combine four (image, points) pairs into one ``size`` = (w, h) image and its points.
+
+    Quadrants top-left, top-right, bottom-left, bottom-right take ``frames[0..3]`` in turn. A
+    point is kept when its pixel lies in the crop (``x0 <= x <= x0 + crop_w - 1``, same in y).
+    """
+    if len(frames) != 4:
+        raise ValueError(f"a mosaic needs 4 frames, got {len(frames)}")
+    width, height = size
+    low, high = split_range
+    split_x = int(rng.integers(int(width * low), max(int(width * high), int(width * low) + 1)))
+    split_y = int(rng.integers(int(height * low), max(int(height * high), int(height * low) + 1)))
+    quadrants = (
+        (0, 0, split_x, split_y),
+        (split_x, 0, width - split_x, split_y),
+        (0, split_y, split_x, height - split_y),
+        (split_x, split_y, width - split_x, height - split_y),
+    )
+    out = np.zeros((height, width, 3), dtype=np.uint8)
+    kept = []
+    for (image, points), (qx, qy, qw, qh) in zip(frames, quadrants):
+        image_h, image_w = image.shape[:2]
+        crop_w, crop_h = min(qw, image_w), min(qh, image_h)
+        x0 = int(rng.integers(0, image_w - crop_w + 1))
+        y0 = int(rng.integers(0, image_h - crop_h + 1))
+        out[qy : qy + crop_h, qx : qx + crop_w] = image[y0 : y0 + crop_h, x0 : x0 + crop_w]
+        inside = (
+            (points[:, 0] >= x0)
+            & (points[:, 0] <= x0 + crop_w - 1)
+            & (points[:, 1] >= y0)
+            & (points[:, 1] <= y0 + crop_h - 1)
+        )
+        shift = np.array([qx - x0, qy - y0], dtype=np.float32)
+        kept.append(points[inside] + shift)
+    return out, np.concatenate(kept).astype(np.float32).reshape(-1, 2)
+
+
+class MosaicDataset(Dataset):
+    """Raw samples of ``source``; with probability ``p`` one is replaced by a mosaic of it and
+    three others drawn at random (without replacement when the set is large enough).
+
+    The mosaic keeps the replaced sample's identity (sequence, frame, stem, index) and size;
+    its altitude is nan, since its quadrants come from different frames. Randomness comes from
+    the process's torch seed (see :class:`~dotloc.data.seeding.ProcessRandom`), so Lightning's
+    ``seed_everything(workers=True)`` makes it reproducible.
+
+    Args:
+        source: a dataset of raw samples.
+        config: probability and split range.
+        on_error: ``skip`` replaces an unreadable partner by another one, with a warning.
+        issues: where skipped partners are counted.
+    """
+
+    def __init__(
+        self,
+        source: Dataset,
+        config: MosaicConfig | None = None,
+        on_error: str = "raise",
+        issues: IssueLog | None = None,
+    ) -> None:
+        self.source = source
+        self.config = config or MosaicConfig()
+        self.on_error = on_error
+        self.issues = issues if issues is not None else IssueLog("mosaic")
+        self.random = ProcessRandom(salt=1)
+
+    def __len__(self) -> int:
+        return len(self.source)
+
+    def __getitem__(self, index: int) -> dict[str, Any]:
+        rng = self.random.generator()
+        use_mosaic = rng.random() < self.config.p
+        base = self.source[index]
+        if not use_mosaic:
+            return base
+        others = self._partners(index, rng)
+        frames = [(base["image"], base["points"])] + [(s["image"], s["points"]) for s in others]
+        order = rng.permutation(4)
+        size = (base["image"].shape[1], base["image"].shape[0])
+        image, points = mosaic([frames[i] for i in order], size, rng, self.config.split_range)
+        return {**base, "image": image, "points": points, "altitude": math.nan}
+
+    def _partners(self, index: int, rng: np.random.Generator) -> list[dict[str, Any]]:
+        """Three other samples, distinct when the set has them; unreadable ones replaced (skip)."""
+        n = len(self.source)
+        others = np.delete(np.arange(n), index)
+        if len(others) >= 3:
+            candidates = rng.choice(others, size=min(13, len(others)), replace=False)
+        else:  # tiny sets: draw with replacement, the base itself included
+            candidates = rng.integers(0, n, size=13)
+        partners: list[dict[str, Any]] = []
+        for other in candidates:
+            try:
+                partners.append(self.source[int(other)])
+            except DataError as error:
+                if self.on_error != "skip":
+                    raise
+                self.issues.add("skipped")
+                warn(f"on_error=skip: mosaic partner {int(other)} skipped: {error}")
+            if len(partners) == 3:
+                return partners
+        raise DataError(
+            f"{getattr(self.source, 'name', 'dataset')}: found fewer than 3 readable mosaic "
+            f"partners in {len(candidates)} tries; the dataset looks broken"
+        )

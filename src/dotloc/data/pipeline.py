@@ -1,0 +1,124 @@
+"""Raw samples to network-ready samples: (mosaic,) augmentation, pad / resize, normalisation.
+
+A transformed sample is a dict:
+
+- ``image``: float32 3 x H x W normalised (uint8 when normalisation is left to the device);
+- ``points``: (N, 2) float32 tensor in network-input pixels;
+- ``altitude`` float (nan if unknown or a mosaic), ``sequence`` (int id), ``sequence_name``,
+  ``frame``, ``index`` (position in the dataset), ``stem``, ``orig_size`` (w, h),
+  ``scale`` (sx, sy): original pixels per network-input pixel;
+- ``orig_points``: (M, 2) float32 tensor of the ground truth in original frame pixels, untouched
+  by any transform (evaluation splits only).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import albumentations as A
+import numpy as np
+import torch
+from torch.utils.data import Dataset
+
+from dotloc.data.augment import augment, seed_augmentation
+from dotloc.data.issues import IssueLog, warn
+from dotloc.data.network_input import Normalizer, fit_to_network, to_chw_uint8
+from dotloc.data.seeding import ProcessRandom
+from dotloc.errors import ConfigError, DataError
+
+ON_ERROR = ("raise", "skip")
+
+
+class DotDataset(Dataset):
+    """Network-ready samples of a raw-sample dataset (a reader, or a mosaic over one).
+
+    Args:
+        source: dataset of raw samples (see :mod:`dotloc.data.frames`).
+        image_size: network input (w, h).
+        pad_mode: ``pad`` or ``resize`` (see :mod:`dotloc.data.network_input`).
+        normalizer: mean / std normalisation; None returns uint8 images.
+        augmentation: training Compose (see :func:`dotloc.data.augment.build_augmentation`).
+        train: unreadable samples are replaced by random others (``skip``), not dropped.
+        keep_orig_points: add ``orig_points`` (evaluation ground truth).
+        on_error: ``raise`` the DataError of an unreadable sample, or ``skip`` it with a warning
+            (training: another sample takes its place; evaluation: the sample is left out of its
+            batch, see :func:`dotloc.data.collate.collate_samples`).
+        issues: where skipped samples are counted.
+    """
+
+    def __init__(
+        self,
+        source: Dataset,
+        image_size: tuple[int, int],
+        pad_mode: str = "pad",
+        normalizer: Normalizer | None = None,
+        augmentation: A.Compose | None = None,
+        train: bool = False,
+        keep_orig_points: bool = False,
+        on_error: str = "raise",
+        issues: IssueLog | None = None,
+    ) -> None:
+        if on_error not in ON_ERROR:
+            raise ConfigError(f"data.on_error: got {on_error!r}; choose one of {ON_ERROR}")
+        self.source = source
+        self.image_size = (int(image_size[0]), int(image_size[1]))
+        self.pad_mode = pad_mode
+        self.normalizer = normalizer
+        self.augmentation = augmentation
+        self.train = train
+        self.keep_orig_points = keep_orig_points
+        self.on_error = on_error
+        self.issues = issues if issues is not None else IssueLog(getattr(source, "name", "data"))
+        self.random = ProcessRandom(salt=2)
+
+    def __len__(self) -> int:
+        return len(self.source)
+
+    def __getitem__(self, index: int) -> dict[str, Any] | None:
+        if self.random.refresh() and self.augmentation is not None:
+            seed_augmentation(self.augmentation, self.random.generator())
+        raw = self._load(index)
+        return None if raw is None else self.transform(raw)
+
+    def _load(self, index: int) -> dict[str, Any] | None:
+        for attempt in range(10):
+            try:
+                return self.source[index]
+            except DataError as error:
+                if self.on_error != "skip":
+                    raise
+                self.issues.add("skipped")
+                warn(f"on_error=skip: sample {index} skipped: {error}")
+                if not self.train:
+                    return None
+                index = int(self.random.generator().integers(len(self.source)))
+        raise DataError(
+            f"{getattr(self.source, 'name', 'dataset')}: 10 samples in a row could not be read; "
+            "the dataset looks broken"
+        )
+
+    def transform(self, raw: dict[str, Any]) -> dict[str, Any]:
+        """One raw sample -> one network-ready sample (augmented when training)."""
+        image, points = raw["image"], raw["points"]
+        if self.train:
+            image, points = augment(self.augmentation, image, points)
+        image, points, fit_scale = fit_to_network(
+            image, points, self.image_size, self.pad_mode, raw.get("path", "image")
+        )
+        raw_sx, raw_sy = raw.get("scale", (1.0, 1.0))
+        sample = {
+            "image": self.normalizer(image) if self.normalizer is not None else to_chw_uint8(image),
+            "points": torch.from_numpy(np.ascontiguousarray(points, dtype=np.float32)),
+            "altitude": float(raw["altitude"]),
+            "sequence": int(raw["sequence_id"]),
+            "sequence_name": str(raw["sequence"]),
+            "frame": int(raw["frame"]),
+            "index": int(raw["index"]),
+            "stem": str(raw["stem"]),
+            "orig_size": tuple(int(v) for v in raw["orig_size"]),
+            "scale": (raw_sx * fit_scale[0], raw_sy * fit_scale[1]),
+        }
+        if self.keep_orig_points:
+            factor = np.array([raw_sx, raw_sy], dtype=np.float32)
+            sample["orig_points"] = torch.from_numpy(raw["points"] * factor)
+        return sample

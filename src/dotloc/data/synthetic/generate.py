@@ -1,0 +1,276 @@
+"""Write a synthetic set in the UP-COUNT layout, cache it, regenerate it when its config changes.
+
+Layout (the same reader reads UP-COUNT and this)::
+
+    <root>/train.txt, val.txt, test.txt                 one sequence folder name per line
+    <root>/images/<seq>/<seq>__<frame>__<altitude>.jpg
+    <root>/labels/<seq>/<seq>__<frame>__<altitude>.txt  one "x y" row ("%.2f %.2f") per head
+    <root>/synthetic.json                               manifest, written last
+
+Sequences are independent (one random stream each), so a process pool renders them in any
+order with byte-identical results.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+import shutil
+import time
+from collections.abc import Iterator
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any
+
+import cv2
+import numpy as np
+from tqdm import tqdm
+
+from dotloc.data.synthetic.config import SyntheticConfig
+from dotloc.data.synthetic.manifest import (
+    GENERATOR,
+    GENERATOR_VERSION,
+    MANIFEST,
+    MARKER,
+    config_hash,
+    is_current,
+    write_manifest,
+)
+from dotloc.data.synthetic.sequence import SPLITS, SequencePlan, SequenceRenderer, plan_sequences
+from dotloc.errors import ConfigError, DataError
+
+LOCK = ".synthetic.lock"
+_OURS = (
+    "images",
+    "labels",
+    "train.txt",
+    "val.txt",
+    "test.txt",
+    MANIFEST,
+    MANIFEST + ".tmp",
+    MARKER,
+)
+
+
+def format_points(points: np.ndarray) -> str:
+    """Label file text: one ``"%.2f %.2f"`` row per point; empty for no points."""
+    return "".join(f"{x:.2f} {y:.2f}\n" for x, y in np.asarray(points, np.float64).reshape(-1, 2))
+
+
+def encode_jpeg(image_rgb: np.ndarray, quality: int) -> bytes:
+    """JPEG bytes of an RGB uint8 image."""
+    ok, buf = cv2.imencode(
+        ".jpg", cv2.cvtColor(image_rgb, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_JPEG_QUALITY, int(quality)]
+    )
+    if not ok:
+        raise DataError("OpenCV could not encode a JPEG frame; check the OpenCV installation")
+    return buf.tobytes()
+
+
+def _write_sequence(params: dict[str, Any], plan: SequencePlan, root: str) -> dict[str, Any]:
+    """Render and write one sequence; return its counts and RGB sums for the stats."""
+    cv2.setNumThreads(1)
+    config = SyntheticConfig.from_mapping(params)
+    renderer = SequenceRenderer(config, plan)
+    image_dir = Path(root) / "images" / plan.name
+    label_dir = Path(root) / "labels" / plan.name
+    image_dir.mkdir(parents=True, exist_ok=True)
+    label_dir.mkdir(parents=True, exist_ok=True)
+    total = np.zeros(3, np.float64)
+    total_sq = np.zeros(3, np.float64)
+    counts = []
+    for frame in renderer:
+        data = encode_jpeg(frame.image, config.jpeg_quality)
+        (image_dir / f"{frame.stem}.jpg").write_bytes(data)
+        (label_dir / f"{frame.stem}.txt").write_text(format_points(frame.points), encoding="ascii")
+        counts.append(len(frame.points))
+        decoded = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)[..., ::-1].reshape(
+            -1, 3
+        )
+        x = decoded.astype(np.float64) / 255.0
+        total += x.sum(axis=0)
+        total_sq += (x * x).sum(axis=0)
+    n_pixels = len(counts) * config.size[0] * config.size[1]
+    return {
+        "name": plan.name,
+        "split": plan.split,
+        "counts": counts,
+        "sum": total,
+        "sum_sq": total_sq,
+        "pixels": n_pixels,
+    }
+
+
+def _resolve_workers(workers: int | None, n_tasks: int) -> int:
+    if workers is None or workers == 0:
+        workers = min(os.cpu_count() or 1, 8)
+    if not isinstance(workers, int) or workers < 0:
+        raise ConfigError(
+            "synthetic dataset option 'workers': must be an integer >= 0 (0 = auto), "
+            f"got {workers!r}"
+        )
+    return max(1, min(workers, n_tasks))
+
+
+def _run(
+    params: dict[str, Any], plans: list[SequencePlan], root: Path, workers: int, progress: bool
+) -> Iterator[dict]:
+    total_frames = sum(p.n_frames for p in plans)
+    bar = tqdm(
+        total=total_frames, desc="synthetic frames", unit="frame", disable=not progress, leave=False
+    )
+    try:
+        if workers == 1:
+            for plan in plans:
+                yield _write_sequence(params, plan, str(root))
+                bar.update(plan.n_frames)
+            return
+        method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context(method)) as pool:
+            futures = {
+                pool.submit(_write_sequence, params, plan, str(root)): plan for plan in plans
+            }
+            for future in as_completed(futures):
+                yield future.result()
+                bar.update(futures[future].n_frames)
+    finally:
+        bar.close()
+
+
+def _clear(root: Path) -> None:
+    for name in _OURS:
+        path = root / name
+        if path.is_dir():
+            shutil.rmtree(path)
+        elif path.exists():
+            path.unlink()
+
+
+def _check_ours(root: Path) -> None:
+    """Refuse to overwrite a folder that holds anything but a synthetic set."""
+    if not root.exists():
+        return
+    if not root.is_dir():
+        raise DataError(
+            f"{root}: exists and is not a folder; choose another synthetic dataset root"
+        )
+    entries = {p.name for p in root.iterdir()} - {LOCK}
+    if entries and not ({MANIFEST, MARKER, MANIFEST + ".tmp"} & entries):
+        raise DataError(
+            f"{root}: not empty and holds no synthetic.json, so it is not a synthetic set "
+            "(maybe a real dataset); refusing to overwrite it. Choose an empty or new folder."
+        )
+
+
+@contextlib.contextmanager
+def _locked(root: Path):
+    """Hold an exclusive lock on ``root`` (POSIX; a no-op elsewhere)."""
+    root.mkdir(parents=True, exist_ok=True)
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - Windows
+        yield
+        return
+    with open(root / LOCK, "w") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def generate_synthetic(
+    root: str | os.PathLike,
+    config: SyntheticConfig | None = None,
+    *,
+    workers: int | None = 0,
+    progress: bool = True,
+) -> Path:
+    """Generate the set into ``root`` (replacing an earlier synthetic set) and return ``root``.
+
+    ``workers``: processes to render with (0 or None = one per CPU, at most 8); results do not
+    depend on it. The manifest, with the train split's RGB mean/std, is written last.
+    """
+    config = config or SyntheticConfig()
+    root = Path(root)
+    _check_ours(root)
+    with _locked(root):
+        return _generate_locked(root, config, workers, progress)
+
+
+def _generate_locked(
+    root: Path, config: SyntheticConfig, workers: int | None, progress: bool
+) -> Path:
+    start = time.perf_counter()
+    _clear(root)
+    params = config.params()
+    (root / MARKER).write_text(config_hash(config) + "\n", encoding="ascii")
+    plans = plan_sequences(config)
+    for split in SPLITS:
+        names = sorted(p.name for p in plans if p.split == split)
+        (root / f"{split}.txt").write_text("".join(n + "\n" for n in names), encoding="ascii")
+    (root / "images").mkdir(exist_ok=True)
+    (root / "labels").mkdir(exist_ok=True)
+    results = list(_run(params, plans, root, _resolve_workers(workers, len(plans)), progress))
+    results.sort(key=lambda r: r["name"])
+    train = [r for r in results if r["split"] == "train"] or results
+    pixels = sum(r["pixels"] for r in train)
+    mean = sum(r["sum"] for r in train) / pixels
+    std = np.sqrt(np.maximum(sum(r["sum_sq"] for r in train) / pixels - mean**2, 0.0))
+    counts = [c for r in results for c in r["counts"]]
+    manifest = {
+        "generator": GENERATOR,
+        "version": GENERATOR_VERSION,
+        "hash": config_hash(config),
+        "params": params,
+        "image_size": list(config.size),
+        "splits": {s: sorted(p.name for p in plans if p.split == s) for s in SPLITS},
+        "frames": {s: sum(len(r["counts"]) for r in results if r["split"] == s) for s in SPLITS},
+        "points": {s: sum(sum(r["counts"]) for r in results if r["split"] == s) for s in SPLITS},
+        "altitudes": {p.name: p.altitude for p in plans},
+        "count_per_frame": {
+            "min": int(min(counts)),
+            "max": int(max(counts)),
+            "mean": float(np.mean(counts)),
+            "empty_frames": int(sum(c == 0 for c in counts)),
+        },
+        "stats": {
+            "split": "train" if train is not results else "all",
+            "mean": [float(v) for v in mean],
+            "std": [float(v) for v in std],
+        },
+        "seconds": round(time.perf_counter() - start, 2),
+    }
+    write_manifest(root, manifest)
+    (root / MARKER).unlink()
+    return root
+
+
+def ensure_synthetic(
+    root: str | os.PathLike,
+    config: SyntheticConfig | dict | None = None,
+    *,
+    workers: int | None = 0,
+    progress: bool = True,
+    force: bool = False,
+) -> Path:
+    """Return ``root`` holding the set of ``config``, generating it first when missing or stale.
+
+    A set is reused when its manifest's hash matches ``config`` and all its files are there; an
+    interrupted generation (no manifest yet, or the marker left) is redone. ``config`` may be a
+    :class:`SyntheticConfig` or a mapping of its fields (e.g. a Hydra node). Call it from one
+    process (e.g. a LightningDataModule's ``prepare_data``); a file lock guards concurrent calls.
+    """
+    if config is None:
+        config = SyntheticConfig()
+    elif not isinstance(config, SyntheticConfig):
+        config = SyntheticConfig.from_mapping(config)
+    root = Path(root)
+    if not force and is_current(root, config):
+        return root
+    _check_ours(root)
+    with _locked(root):
+        if not force and is_current(root, config):  # another process made it while we waited
+            return root
+        return _generate_locked(root, config, workers, progress)

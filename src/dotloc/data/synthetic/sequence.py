@@ -1,0 +1,281 @@
+"""Sequences: a drone flight over one world, rendered frame by frame with exact head points.
+
+Randomness is split into independent streams so that any sequence, and any frame of it, can be
+rendered alone, in any order or process, with identical results:
+
+- ``default_rng([seed, index, 0])``: the sequence's altitude and crowd size (its *plan*);
+- ``default_rng([seed, index, 1])``: camera path, world, people and sensor style;
+- ``default_rng([seed, index, 2, t])``: frame ``t``'s sensor noise and jitter.
+
+Names follow UP-COUNT: sequence ``0007`` (1-based, 4 digits), frame ``0012`` (1-based, 4 digits),
+altitude with one decimal, e.g. ``0007__0012__61.5``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from dotloc.data.synthetic.camera import (
+    CameraPose,
+    pixels_per_metre,
+    sample_camera_path,
+    view_corners_in_world,
+    view_to_world,
+    world_to_view,
+)
+from dotloc.data.synthetic.config import SyntheticConfig
+from dotloc.data.synthetic.crowd import (
+    Crowd,
+    draw_people,
+    draw_shadows,
+    head_positions,
+    sample_crowd,
+    view_capacity,
+)
+from dotloc.data.synthetic.sensor import SensorStyle, apply_sensor, sample_style
+from dotloc.data.synthetic.world import World, build_world
+
+SPLITS = ("train", "val", "test")
+
+
+@dataclass(frozen=True)
+class SequencePlan:
+    """What a sequence will be: its number, name, split, altitude, crowd size and length."""
+
+    index: int
+    name: str
+    split: str
+    altitude: float
+    target_count: int
+    n_frames: int
+
+
+@dataclass
+class Frame:
+    """One rendered frame: RGB image, head points (N, 2) x, y and the person id of each point."""
+
+    image: np.ndarray
+    points: np.ndarray
+    ids: np.ndarray
+    sequence: str
+    frame: int
+    altitude: float
+    head_mask: np.ndarray | None = None
+
+    @property
+    def stem(self) -> str:
+        """The UP-COUNT file stem, e.g. ``0007__0012__61.5``."""
+        return frame_stem(self.sequence, self.frame, self.altitude)
+
+
+def frame_stem(sequence: str, frame: int, altitude: float) -> str:
+    """``<seq>__<frame:04d>__<altitude:.1f>``."""
+    return f"{sequence}__{frame:04d}__{altitude:.1f}"
+
+
+def sequence_name(index: int) -> str:
+    """4-digit zero-padded sequence folder name of a 1-based index."""
+    return f"{index:04d}"
+
+
+def _draw_plan(config: SyntheticConfig, index: int) -> tuple[float, int]:
+    """Altitude (0.1 m steps) and per-view crowd size of sequence ``index``."""
+    rng = np.random.default_rng([config.seed, index, 0])
+    low, high = config.altitude_range
+    altitude = round(low + (high - low) * float(rng.beta(1.6, 1.8)), 1)
+    u = rng.random()
+    count = float(rng.lognormal(math.log(config.count_median), config.count_sigma))
+    if u < config.empty_sequence_fraction:
+        count = 0 if rng.random() < 0.5 else float(rng.integers(1, 4))
+    cap = view_capacity(config.size, pixels_per_metre(altitude))
+    return altitude, int(min(round(count), config.max_count, cap))
+
+
+def plan_sequences(config: SyntheticConfig) -> list[SequencePlan]:
+    """All sequences of a config with their splits, stratified by altitude like UP-COUNT's.
+
+    Sequences sorted by altitude are dealt to the split furthest below its share so far, so
+    each split spans the whole altitude range.
+    """
+    n = config.n_sequences
+    drawn = [_draw_plan(config, i) for i in range(1, n + 1)]
+    quota = {
+        "train": config.n_train_sequences,
+        "val": config.n_val_sequences,
+        "test": config.n_test_sequences,
+    }
+    given = dict.fromkeys(SPLITS, 0)
+    split_of = {}
+    for rank, i in enumerate(sorted(range(n), key=lambda k: (drawn[k][0], k))):
+        open_splits = [s for s in SPLITS if given[s] < quota[s]]
+        best = max(
+            open_splits, key=lambda s: (quota[s] * (rank + 1) / n - given[s], -SPLITS.index(s))
+        )
+        split_of[i] = best
+        given[best] += 1
+    plans = []
+    for i in range(n):
+        split = split_of[i]
+        frames = config.frames_per_sequence if split == "train" else config.eval_frames_per_sequence
+        plans.append(
+            SequencePlan(i + 1, sequence_name(i + 1), split, drawn[i][0], drawn[i][1], frames)
+        )
+    return plans
+
+
+class SequenceRenderer:
+    """Builds a sequence's world, crowd, camera path and look once; renders any of its frames."""
+
+    def __init__(self, config: SyntheticConfig, plan: SequencePlan):
+        self.config, self.plan = config, plan
+        self.view = config.size
+        rng = np.random.default_rng([config.seed, plan.index, 1])
+        self.px_per_m = pixels_per_metre(plan.altitude)
+        poses = sample_camera_path(rng, plan.n_frames, self.view, self.px_per_m)
+        margin = 3.0 * self.px_per_m + 8
+        corners = np.concatenate([view_corners_in_world(p, self.view, margin) for p in poses])
+        low = np.floor(corners.min(axis=0))
+        size = tuple(int(v) for v in np.ceil(corners.max(axis=0)) - low + 1)
+        self.poses = [CameraPose(p.x - low[0], p.y - low[1], p.angle) for p in poses]
+        self.world: World = build_world(rng, size, self.px_per_m)
+        focus = np.array([[p.x, p.y] for p in self.poses])
+        self.crowd: Crowd = sample_crowd(
+            rng,
+            self.world.blocked,
+            self.px_per_m,
+            self.view,
+            plan.target_count,
+            plan.n_frames,
+            focus,
+            config.head_diameter_m,
+        )
+        self.style: SensorStyle = sample_style(rng)
+
+    def __len__(self) -> int:
+        return self.plan.n_frames
+
+    def __iter__(self) -> Iterator[Frame]:
+        for t in range(len(self)):
+            yield self.render(t)
+
+    def background(self, t: int) -> tuple[np.ndarray, np.ndarray]:
+        """The world seen in frame ``t`` without people or sensor effects, and its occluder mask."""
+        matrix = view_to_world(self.poses[t], self.view)
+        flags = cv2.WARP_INVERSE_MAP
+        base = cv2.warpAffine(
+            self.world.image,
+            matrix,
+            self.view,
+            flags=cv2.INTER_LINEAR | flags,
+            borderMode=cv2.BORDER_REFLECT,
+        )
+        occluded = cv2.warpAffine(
+            self.world.occluder, matrix, self.view, flags=cv2.INTER_NEAREST | flags, borderValue=0
+        )
+        return base, occluded
+
+    def render(self, t: int, with_head_mask: bool = False) -> Frame:
+        """Render frame ``t`` (0-based); its ``frame`` number in names is ``t + 1``."""
+        cfg = self.config
+        base, occluded = self.background(t)
+        image, points, ids, head_mask = render_people(
+            base,
+            occluded,
+            self.crowd,
+            self.crowd.positions(t),
+            self.poses[t],
+            self.world,
+            self.view,
+            t,
+            with_head_mask,
+        )
+        frame_rng = np.random.default_rng([cfg.seed, self.plan.index, 2, t])
+        image = apply_sensor(image, self.style, frame_rng, cfg.photometric, cfg.blur, cfg.noise)
+        return Frame(image, points, ids, self.plan.name, t + 1, self.plan.altitude, head_mask)
+
+
+def render_people(
+    base: np.ndarray,
+    occluded: np.ndarray,
+    crowd: Crowd,
+    world_positions: np.ndarray,
+    pose: CameraPose,
+    world: World,
+    view: tuple[int, int],
+    t: int,
+    with_head_mask: bool = False,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+    """Draw the crowd (body centres ``world_positions``) into a view crop ``base`` of the world.
+
+    Returns the image, the head points (N, 2) of people whose head centre lies inside
+    [0, w-1] x [0, h-1] and is not under an occluder, their person ids, and the head mask.
+    """
+    w, h = view
+    layer = base.copy()
+    head_mask = np.zeros((h, w), np.uint8) if with_head_mask else None
+    if len(crowd) == 0:
+        return layer, np.zeros((0, 2)), np.zeros(0, np.int64), head_mask
+    body = world_to_view(world_positions, pose, view)
+    heading = crowd.heading - pose.angle
+    heads = head_positions(body, heading, 0.1 * crowd.depth)
+    c, s = math.cos(pose.angle), math.sin(pose.angle)
+    d = world.shadow_dir
+    shadow_step = (
+        np.array([c * d[0] + s * d[1], -s * d[0] + c * d[1]])
+        * world.px_per_m
+        / math.tan(world.sun_elevation)
+    )
+    pad = 2.5 * world.px_per_m + float(np.hypot(*shadow_step)) * 2.0
+    near = np.nonzero(
+        (heads[:, 0] > -pad)
+        & (heads[:, 0] < w - 1 + pad)
+        & (heads[:, 1] > -pad)
+        & (heads[:, 1] < h - 1 + pad)
+    )[0]
+    if len(near):
+        shadow = np.zeros((h, w), np.uint8)
+        draw_shadows(shadow, body[near], crowd, near, shadow_step)
+        soft = (
+            cv2.GaussianBlur(shadow, (0, 0), max(0.04 * world.px_per_m, 0.5)).astype(np.float32)
+            / 255.0
+        )
+        tint = np.array([1.0, 0.97, 0.85], np.float32) * world.shadow_strength
+        layer = np.clip(layer.astype(np.float32) * (1.0 - soft[..., None] * tint), 0, 255).astype(
+            np.uint8
+        )
+        draw_people(layer, head_mask, body[near], heads[near], heading[near], crowd, near, t)
+    layer = np.where(occluded[..., None] > 0, base, layer)
+    inside = (
+        (heads[:, 0] >= 0) & (heads[:, 0] <= w - 1) & (heads[:, 1] >= 0) & (heads[:, 1] <= h - 1)
+    )
+    idx = np.nonzero(inside)[0]
+    cols = np.round(heads[idx, 0]).astype(np.int64)
+    rows = np.round(heads[idx, 1]).astype(np.int64)
+    idx = idx[occluded[rows, cols] == 0]
+    if head_mask is not None:
+        head_mask[occluded > 0] = 0
+    return layer, heads[idx].copy(), idx.astype(np.int64), head_mask
+
+
+def render_sequence(
+    config: SyntheticConfig, index: int, n_frames: int | None = None, with_head_mask: bool = False
+) -> Iterator[Frame]:
+    """Yield the frames of sequence ``index`` (1-based); ``n_frames`` overrides its length."""
+    plans = plan_sequences(config)
+    if not 1 <= index <= len(plans):
+        from dotloc.errors import ConfigError
+
+        raise ConfigError(f"synthetic dataset: sequence index {index} is outside 1..{len(plans)}")
+    plan = plans[index - 1]
+    if n_frames is not None:
+        plan = SequencePlan(
+            plan.index, plan.name, plan.split, plan.altitude, plan.target_count, int(n_frames)
+        )
+    renderer = SequenceRenderer(config, plan)
+    for t in range(plan.n_frames):
+        yield renderer.render(t, with_head_mask)

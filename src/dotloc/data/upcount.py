@@ -1,0 +1,164 @@
+"""UP-COUNT (and the synthetic set, which is written in its layout): split files to frame records.
+
+Layout::
+
+    <root>/train.txt, val.txt, test.txt                     one sequence folder name per line
+    <root>/images/<seq>/<seq>__<frame>__<altitude>.jpg
+    <root>/labels/<seq>/<seq>__<frame>__<altitude>.txt      one "x y" row per head (may be empty)
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from dotloc.data.frames import FrameDataset, FrameRecord, number_sequences
+from dotloc.data.images import IMAGE_SUFFIXES
+from dotloc.data.issues import IssueLog, warn
+from dotloc.data.labels import read_points
+from dotloc.errors import ConfigError, DataError
+
+SPLITS = ("train", "val", "test")
+
+LAYOUT = """\
+  <root>/train.txt, val.txt, test.txt                 one sequence folder name per line
+  <root>/images/<seq>/<seq>__<frame>__<altitude>.jpg
+  <root>/labels/<seq>/<seq>__<frame>__<altitude>.txt  one "x y" row per head"""
+
+WHERE = (
+    "UP-COUNT is published on Zenodo (doi 10.5281/zenodo.12683104; project page up-count.github.io)"
+)
+
+
+def missing_root_message(root: Path) -> str:
+    """What to tell a user whose UP-COUNT root does not exist."""
+    return (
+        f"UP-COUNT not found at {root}. {WHERE}: download and unpack it so that the root holds\n"
+        f"{LAYOUT}\nthen point data.root (or paths.data_dir) at it."
+    )
+
+
+def parse_name(path: Path) -> tuple[str, int, float]:
+    """``<seq>__<frame>__<altitude>`` -> (sequence, frame, altitude in metres).
+
+    Raises:
+        DataError: the name does not follow the pattern, naming the file.
+    """
+    parts = path.stem.split("__")
+    try:
+        if len(parts) != 3:
+            raise ValueError
+        return parts[0], int(parts[1]), float(parts[2])
+    except ValueError:
+        raise DataError(
+            f"{path}: UP-COUNT image names are <seq>__<frame>__<altitude>{path.suffix} "
+            "(e.g. 0007__0012__61.5.jpg), with the altitude in metres"
+        ) from None
+
+
+def upcount_records(root: str | Path, split: str, on_error: str = "raise") -> list[FrameRecord]:
+    """The frames of one UP-COUNT split, sorted by sequence and frame.
+
+    Args:
+        root: the dataset folder.
+        split: ``train``, ``val`` or ``test``.
+        on_error: ``raise`` a DataError for a split sequence without folder, a sequence without
+            images, or a frame without label file; ``skip`` leaves them out with one warning
+            naming them and their count.
+    """
+    root = Path(root)
+    if split not in SPLITS:
+        raise ConfigError(f"UP-COUNT split {split!r}: choose one of {SPLITS}")
+    if not root.is_dir():
+        raise DataError(missing_root_message(root))
+    split_file = root / f"{split}.txt"
+    if not split_file.is_file():
+        raise DataError(
+            f"UP-COUNT split file {split_file} not found. {WHERE}; its root holds\n{LAYOUT}"
+        )
+    problems: list[str] = []
+    records: list[FrameRecord] = []
+    seen: set[str] = set()
+    for number, line in enumerate(split_file.read_text(encoding="utf-8-sig").splitlines(), start=1):
+        sequence = line.strip()
+        if not sequence or sequence in seen:
+            continue
+        seen.add(sequence)
+        folder = root / "images" / sequence
+        if not folder.is_dir():
+            problems.append(
+                f"{split_file}, line {number}: sequence {sequence!r} has no folder {folder}"
+            )
+            continue
+        images = sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
+        if not images:
+            problems.append(
+                f"{split_file}, line {number}: sequence folder {folder} holds no images"
+            )
+            continue
+        for image in images:
+            try:
+                _, frame, altitude = parse_name(image)
+            except DataError as error:
+                problems.append(str(error))
+                continue
+            labels = root / "labels" / sequence / f"{image.stem}.txt"
+            if not labels.is_file():
+                problems.append(f"label file {labels} of image {image} not found")
+                continue
+            records.append(FrameRecord(image, labels, sequence, 0, frame, altitude))
+    report_problems(problems, on_error, f"UP-COUNT {split}")
+    records.sort(key=lambda r: (r.sequence, r.frame, r.stem))
+    return number_sequences(records)
+
+
+def report_problems(problems: list[str], on_error: str, what: str) -> None:
+    """Raise on the first problem (``on_error=raise``) or warn once with all of them (``skip``)."""
+    if not problems:
+        return
+    if on_error != "skip":
+        more = f" (and {len(problems) - 1} more problem(s))" if len(problems) > 1 else ""
+        raise DataError(
+            f"{problems[0]}{more}. Fix the dataset, or set data.on_error=skip to leave such "
+            "entries out with a warning"
+        )
+    listed = "\n  ".join(problems[:20]) + ("\n  ..." if len(problems) > 20 else "")
+    warn(
+        f"{what}: {len(problems)} problem(s), the frames concerned left out (on_error=skip):\n  {listed}"
+    )
+
+
+class UpCountDataset(FrameDataset):
+    """One UP-COUNT split as raw samples (see :mod:`dotloc.data.frames`); altitude from names.
+
+    Args:
+        root, split, on_error: as :func:`upcount_records`.
+        frame_size, on_size_mismatch: as :class:`~dotloc.data.frames.FrameDataset`
+            (UP-COUNT frames are 3840 x 2160).
+        max_samples: keep only the first ``max_samples`` frames (tests, smoke runs).
+        issues: shared counters of clipped points.
+        name: dataset name for messages (``synthetic`` reads this layout too).
+        every_nth: keep every n-th frame of the sorted list.
+    """
+
+    def __init__(
+        self,
+        root: str | Path,
+        split: str,
+        frame_size: tuple[int, int] | None = None,
+        on_size_mismatch: str = "raise",
+        on_error: str = "raise",
+        max_samples: int | None = None,
+        issues: IssueLog | None = None,
+        name: str = "upcount",
+        every_nth: int = 1,
+    ) -> None:
+        if not isinstance(every_nth, int) or every_nth < 1:
+            raise ConfigError(f"data.train_every_nth: got {every_nth!r}; use an integer >= 1")
+        records = upcount_records(root, split, on_error)[::every_nth]
+        if max_samples is not None:
+            records = records[: int(max_samples)]
+        if every_nth > 1 or max_samples is not None:
+            records = number_sequences(records)
+        super().__init__(
+            records, read_points, f"{name}/{split}", frame_size, on_size_mismatch, issues
+        )

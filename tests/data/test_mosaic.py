@@ -1,0 +1,138 @@
+"""Mosaic: counts add up, points stay in bounds and on their pixels; the Dataset wrapper."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from dotloc.data.mosaic import MosaicConfig, MosaicDataset, mosaic
+from dotloc.errors import ConfigError, DataError
+
+
+def every_pixel(width: int, height: int, value: int) -> tuple[np.ndarray, np.ndarray]:
+    """A flat image of ``value`` with a point on every pixel."""
+    ys, xs = np.mgrid[0:height, 0:width]
+    points = np.stack([xs.ravel(), ys.ravel()], axis=1).astype(np.float32)
+    return np.full((height, width, 3), value, np.uint8), points
+
+
+def test_points_on_every_pixel_add_up_exactly() -> None:
+    frames = [every_pixel(40, 30, v) for v in (10, 20, 30, 40)]
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        image, points = mosaic(frames, (40, 30), rng)
+        assert image.shape == (30, 40, 3)
+        assert len(points) == 40 * 30  # one point per output pixel, none lost, none doubled
+        assert len({(x, y) for x, y in points.tolist()}) == 40 * 30
+        assert points.min() >= 0 and points[:, 0].max() <= 39 and points[:, 1].max() <= 29
+
+
+def test_split_point_range_and_sparse_counts() -> None:
+    rng = np.random.default_rng(1)
+    frames = []
+    for v in range(4):
+        points = rng.uniform(0, [99, 59], (50, 2)).astype(np.float32)
+        image = np.zeros((60, 100, 3), np.uint8)
+        image[..., 0] = 50 * (v + 1)  # the source of each output pixel
+        frames.append((image, points))
+    for _ in range(50):
+        image, points = mosaic(frames, (100, 60), rng)
+        top_left = image[0, 0, 0]
+        split_x = int(np.argmax(image[0, :, 0] != top_left))
+        split_y = int(np.argmax(image[:, 0, 0] != top_left))
+        assert 30 <= split_x < 70 and 18 <= split_y < 42
+        assert 0 < len(points) <= 200
+        assert points.min() >= 0 and points[:, 0].max() <= 99 and points[:, 1].max() <= 59
+
+
+def test_smaller_frames_are_padded_and_keep_their_points() -> None:
+    small = every_pixel(10, 8, 99)
+    big = every_pixel(64, 48, 1)
+    image, points = mosaic([small, big, big, big], (64, 48), np.random.default_rng(2))
+    replay = np.random.default_rng(2)  # the split point is the first draw, in x then y
+    split_x, split_y = int(replay.integers(19, 44)), int(replay.integers(14, 33))
+    quadrant = image[:split_y, :split_x, 0].copy()
+    assert (quadrant[:8, :10] == 99).all()
+    quadrant[:8, :10] = 0
+    assert (quadrant == 0).all()  # the rest of the small frame's quadrant is black
+    assert (image[split_y:, :, 0] == 1).all() and (image[:, split_x:, 0] == 1).all()
+    cols, rows = points[:, 0].astype(int), points[:, 1].astype(int)
+    assert (image[rows, cols, 0] != 0).all()  # no point on the black padding
+    assert len(points) == 64 * 48 - int((image[..., 0] == 0).sum())
+
+
+class Frames:
+    """A stand-in reader: raw samples of flat images, each with points on every pixel."""
+
+    name = "frames"
+
+    def __init__(self, n: int, broken: set[int] = frozenset()) -> None:
+        self.n, self.broken, self.calls = n, broken, []
+
+    def __len__(self) -> int:
+        return self.n
+
+    def __getitem__(self, index: int) -> dict:
+        self.calls.append(index)
+        if index in self.broken:
+            raise DataError(f"frame {index} is broken")
+        image, points = every_pixel(32, 24, 10 + index)
+        return {
+            "image": image,
+            "points": points,
+            "altitude": 50.0,
+            "sequence": "s",
+            "sequence_id": 0,
+            "frame": index,
+            "stem": f"f{index}",
+            "orig_size": (32, 24),
+            "scale": (1.0, 1.0),
+            "index": index,
+            "path": f"f{index}.jpg",
+        }
+
+
+def test_wrapper_probability_identity_and_partners() -> None:
+    source = Frames(6)
+    always = MosaicDataset(source, MosaicConfig(p=1.0))
+    sample = always[2]
+    assert sample["index"] == 2 and sample["stem"] == "f2" and math.isnan(sample["altitude"])
+    assert len(sample["points"]) == 32 * 24
+    assert len(set(source.calls)) == 4  # the base and 3 distinct others
+    never = MosaicDataset(Frames(6), MosaicConfig(p=0.0))
+    assert never[2]["altitude"] == 50.0 and (never[2]["image"] == 12).all()
+
+
+def test_wrapper_is_seeded_by_torch() -> None:
+    import torch
+
+    torch.manual_seed(3)
+    a = MosaicDataset(Frames(8), MosaicConfig(p=0.5))
+    first = [a[i]["image"].sum() for i in range(8)]
+    torch.manual_seed(3)
+    b = MosaicDataset(Frames(8), MosaicConfig(p=0.5))
+    assert first == [b[i]["image"].sum() for i in range(8)]
+
+
+def test_broken_partner_raise_or_skip() -> None:
+    with pytest.raises(DataError, match="broken"):
+        for i in range(5):
+            MosaicDataset(Frames(5, broken={4}), MosaicConfig(p=1.0))[i]
+    skipping = MosaicDataset(Frames(5, broken={4}), MosaicConfig(p=1.0), on_error="skip")
+    with pytest.warns(UserWarning, match="mosaic partner 4 skipped"):
+        samples = [skipping[i] for i in range(4) for _ in range(3)]
+    assert all(len(s["points"]) == 32 * 24 for s in samples)
+    assert skipping.issues.counts()["skipped"] >= 1
+
+
+def test_config_validation() -> None:
+    assert MosaicConfig.from_mapping({"p": 0.5, "split_range": [0.4, 0.6]}).split_range == (
+        0.4,
+        0.6,
+    )
+    with pytest.raises(ConfigError, match="data.mosaic.p"):
+        MosaicConfig(p=2)
+    with pytest.raises(ConfigError, match="unknown option"):
+        MosaicConfig.from_mapping({"prob": 0.5})

@@ -1,0 +1,68 @@
+"""Each label is the centre of a drawn head, and the altitude sets the head size."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from dotloc.data.synthetic import (
+    SequenceRenderer,
+    SyntheticConfig,
+    head_diameter_px,
+    plan_sequences,
+)
+from dotloc.data.synthetic.drawing import colour_tuple
+
+
+def _clean(altitude: float, **kw) -> SyntheticConfig:
+    return SyntheticConfig(
+        n_train_sequences=2,
+        n_val_sequences=0,
+        n_test_sequences=0,
+        frames_per_sequence=2,
+        altitude_range=(altitude, altitude),
+        noise=False,
+        blur=False,
+        photometric=False,
+        count_median=60,
+        count_sigma=0.2,
+        empty_sequence_fraction=0.0,
+        seed=5,
+        **kw,
+    )
+
+
+def _frames(config):
+    for plan in plan_sequences(config):
+        renderer = SequenceRenderer(config, plan)
+        for t in range(plan.n_frames):
+            yield renderer, renderer.render(t, with_head_mask=True), renderer.background(t)[0]
+
+
+@pytest.mark.parametrize("altitude", [26.0, 101.0])
+def test_every_label_sits_on_a_drawn_head(altitude):
+    n = same_colour = differs = 0
+    for renderer, frame, background in _frames(_clean(altitude)):
+        cols, rows = np.round(frame.points).astype(int).T
+        assert (frame.head_mask[rows, cols] > 0).all()  # the renderer's own head discs
+        hair = np.array([colour_tuple(renderer.crowd.hair[i]) for i in frame.ids]).reshape(-1, 3)
+        pixel = frame.image[rows, cols].astype(int)
+        same_colour += int((pixel == hair).all(axis=1).sum())
+        differs += int((np.abs(pixel - background[rows, cols].astype(int)).max(axis=1) > 0).sum())
+        n += len(cols)
+    assert n > 20
+    assert same_colour >= 0.97 * n  # the rest: another head walked over it
+    assert differs >= 0.97 * n
+
+
+def test_altitude_sets_the_head_size():
+    sizes = {}
+    for altitude in (26.0, 101.0):
+        diameters = []
+        for _, frame, _ in _frames(_clean(altitude)):
+            _, _, stats, _ = cv2.connectedComponentsWithStats(frame.head_mask, connectivity=4)
+            diameters.extend(2 * np.sqrt(stats[1:, cv2.CC_STAT_AREA] / np.pi))
+        sizes[altitude] = float(np.median(diameters))
+        assert sizes[altitude] == pytest.approx(head_diameter_px(altitude), rel=0.25)
+    assert sizes[26.0] > 3 * sizes[101.0]
