@@ -1,0 +1,83 @@
+"""Evaluation: L-AP / L-mAP (toolkit-exact and strict), F1 at a radius, counting errors.
+
+Core records and functions (numpy):
+
+- :class:`Frame` (sequence, frame, gt (N, 2), pred (M, 3), image_size, name);
+- :func:`evaluate_lap` -> :class:`LapResult` (AP per threshold in percent, L-mAP, counts);
+- :func:`frame_match_counts` / :func:`match_counts` -> :class:`MatchCounts` (precision, recall, F1);
+- :func:`frame_count_errors` / :func:`count_errors` -> :class:`CountErrors` (MAE, RMSE, nMAE);
+- prediction files ``<stem>_loc.txt``: :func:`read_prediction_file`, :func:`write_prediction_file`,
+  :func:`load_frames`;
+- :class:`LocalizationMetrics`, a torchmetrics Metric for training loops.
+"""
+
+from dotloc.evaluation.counting import (
+    CountErrors,
+    count_errors,
+    count_errors_by_sequence,
+    frame_count_errors,
+)
+from dotloc.evaluation.f1 import (
+    MatchCounts,
+    frame_match_counts,
+    match_counts,
+    match_counts_by_sequence,
+)
+from dotloc.evaluation.frames import Frame
+from dotloc.evaluation.lap import (
+    DEFAULT_THRESHOLDS,
+    MODES,
+    STRICT_RELATIVE_FRACTIONS,
+    LapResult,
+    SequenceSummary,
+    evaluate_lap,
+    toolkit_relative_fractions,
+    voc_ap,
+)
+from dotloc.evaluation.metric import LocalizationMetrics, LocalizationReport
+from dotloc.evaluation.prediction_files import (
+    LoadReport,
+    load_frames,
+    parse_frame_name,
+    prediction_path,
+    read_label_file,
+    read_label_tree,
+    read_prediction_file,
+    write_prediction_dir,
+    write_prediction_file,
+)
+from dotloc.evaluation.tables import lap_table
+from dotloc.evaluation.toolkit_gt import read_toolkit_anno
+
+__all__ = [
+    "DEFAULT_THRESHOLDS",
+    "MODES",
+    "STRICT_RELATIVE_FRACTIONS",
+    "CountErrors",
+    "Frame",
+    "LapResult",
+    "LoadReport",
+    "LocalizationMetrics",
+    "LocalizationReport",
+    "MatchCounts",
+    "SequenceSummary",
+    "count_errors",
+    "count_errors_by_sequence",
+    "evaluate_lap",
+    "frame_count_errors",
+    "frame_match_counts",
+    "lap_table",
+    "load_frames",
+    "match_counts",
+    "match_counts_by_sequence",
+    "parse_frame_name",
+    "prediction_path",
+    "read_label_file",
+    "read_label_tree",
+    "read_prediction_file",
+    "read_toolkit_anno",
+    "toolkit_relative_fractions",
+    "voc_ap",
+    "write_prediction_dir",
+    "write_prediction_file",
+]
