@@ -7,6 +7,7 @@ import sys
 from collections.abc import Callable
 from typing import TypeVar
 
+import dotloc.training.resolvers  # noqa: F401  (registers ${dotloc.first:...} for the configs)
 from dotloc.errors import DotlocError
 
 T = TypeVar("T")
@@ -19,5 +20,6 @@ def run_task(task: Callable[[], T]) -> T:
     try:
         return task()
     except DotlocError as err:
-        log.error("%s", err)
+        log.error("%s", err)  # into the run's log file
+        print(f"error: {err}", file=sys.stderr)
         sys.exit(2)

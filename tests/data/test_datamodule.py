@@ -264,3 +264,30 @@ def test_lightning_trainer_gets_normalised_batches(upcount: Path) -> None:
     trainer.fit(Probe(), datamodule=dm)
     assert [s["dtype"] for s in seen] == [torch.float32, torch.float32]
     assert seen[0]["n"] == 2 and seen[1]["gt"] == 2
+
+
+def test_workers_do_not_hang_after_parallel_opencv_in_the_main_process(tmp_path) -> None:
+    """OpenCV's thread pool does not survive fork; loaders must still work after cv2 ran threaded."""
+    import subprocess
+    import sys
+    import textwrap
+
+    from tests.data.trees import write_dronecrowd
+
+    root = write_dronecrowd(tmp_path / "dc", {"test": {4: 3}}, size=(256, 128))
+    script = textwrap.dedent(
+        f"""
+        import cv2, numpy as np
+        img = np.zeros((2160, 3840, 3), np.uint8)
+        for _ in range(3):
+            cv2.GaussianBlur(img, (15, 15), 3)
+        from dotloc.data import DotDataModule
+        dm = DotDataModule("dronecrowd", {str(root)!r}, image_size=[256, 128], mask_size=[64, 32],
+                           frame_size=[256, 128], num_workers=2, batch_size=2)
+        dm.setup("test")
+        print(sum(b["image"].shape[0] for b in dm.test_dataloader()))
+        """
+    )
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert result.stdout.strip().endswith("3")

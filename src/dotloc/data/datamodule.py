@@ -11,6 +11,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import cv2
 import torch
 from lightning.pytorch import LightningDataModule
 from torch.utils.data import DataLoader, Dataset
@@ -286,6 +287,10 @@ class DotDataModule(LightningDataModule):
             self.datasets[split] = self.build_dataset(split)
         dataset = self.datasets[split]
         batch_size = self.batch_size if split == "train" else self.eval_batch_size
+        if self.num_workers > 0:
+            # OpenCV's thread pool does not survive fork: workers forked after the main process
+            # ran a parallel cv2 call hang in their first one. One cv2 thread here avoids it.
+            cv2.setNumThreads(1)
         return DataLoader(
             dataset,
             batch_size=batch_size,

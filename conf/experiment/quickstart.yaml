@@ -1,0 +1,23 @@
+# @package _global_
+# The main job on a new machine: generates the synthetic drone-crowd set if needed (about half
+# a minute), trains a small Dot + PD model on the CPU and tests its best checkpoint, all within
+# about 15 minutes on 2 cores. Random encoder initialisation, so it needs no download.
+#   python src/train.py experiment=quickstart
+defaults:
+  - override /data: synthetic
+  - override /encoder: resnet18
+  - override /loss: pdl
+
+experiment_name: quickstart
+tags: [quickstart]
+pd: true
+encoder:
+  weights: null
+data:
+  batch_size: 8
+  num_workers: 2
+trainer:
+  max_epochs: 30
+monitor:
+  metric: val/lmap
+  patience: 20

@@ -1,0 +1,4 @@
+# The local CSV log and W&B together (the default).
+defaults:
+  - csv
+  - wandb

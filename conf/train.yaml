@@ -1,0 +1,66 @@
+# python src/train.py [experiment=...] [encoder=...] [loss=pdl|mse] [pd=true|false] [data=...] [key=value ...]
+# Groups mirror the code: encoder/ (SMP/timm encoder), loss/ (PDL or MSE), data/ (dataset and
+# augmentation), trainer/ (Lightning Trainer arguments), logger/, callbacks/, experiment/.
+defaults:
+  - _self_
+  - paths: default
+  - hydra: default
+  - data: synthetic
+  - encoder: mit_b2
+  - loss: pdl
+  - trainer: default
+  - logger: many
+  - callbacks: default
+  - test_data: null
+  - experiment: null
+
+task_name: train
+experiment_name: null
+tags: []
+seed: 42
+
+# Pixel Distill stem (true) or bilinear interpolation to the mask size (false).
+pd: true
+
+# A run directory (logs/train/runs/<date>_<time>) to resume from its checkpoints/last.ckpt
+# with the run's own saved config.
+resume: null
+# Test the best checkpoint after fitting, on the training data's test split or, when
+# test_data is set (test_data=dronecrowd), on that dataset's.
+test: true
+
+model:
+  stem: null            # null: from pd (pd / interpolate); or none
+  factor: null          # null: data.image_size / data.mask_size; set it and the mask size follows
+  decoder_channels: [256, 128, 64, 32, 16]
+  n_heads: 3            # deep supervision on the three finest decoder levels
+  decoder_attention: null   # null, scse or cbam
+  stem_options: {}      # e.g. {coordinate_attention: false}
+
+optimizer:
+  name: adamw
+  lr: 3.0e-4
+  weight_decay: 0.01    # torch's AdamW default, as in the authors' code
+
+scheduler:
+  name: cosine_epoch    # CosineAnnealingLR per step, T_max = steps per epoch // 2; or none
+  eta_min: 0.0
+
+# Point extraction in validation and test (and the default for eval / predict).
+extraction:
+  threshold: 0.2
+  kernel: 3
+  offset: 0.0           # 0 as the authors; "center" adds (f - 1) / 2
+  refine: null          # null, quadratic or softargmax
+
+evaluation:
+  mode: toolkit         # toolkit (published numbers) or strict
+
+# Checkpoint selection and early stopping: val/lmap (default) or val/f1@5 (the authors').
+monitor:
+  metric: val/lmap
+  mode: max
+  patience: 20
+
+# A non-finite loss: raise (stop, naming the batch's images) or skip (skip the batch, count it).
+nonfinite: raise

@@ -1,0 +1,5 @@
+defaults:
+  - default
+
+accelerator: cpu
+precision: 32-true

@@ -1,0 +1,75 @@
+"""Plots of L-AP against the distance threshold, and point overlays on images."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+
+def plot_lap_curves(
+    curves: Mapping[str, Mapping[str | int | float, float]],
+    path: str | os.PathLike,
+    title: str = "L-AP vs distance threshold",
+) -> Path:
+    """Write a PNG with one L-AP-vs-threshold line per entry of ``curves`` (label -> {tau: AP %})."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=120)
+    for label, curve in curves.items():
+        taus = sorted(float(t) for t in curve)
+        values = [float(curve[_key(curve, t)]) for t in taus]
+        lmap = float(np.mean(values)) if values else float("nan")
+        ax.plot(taus, values, marker="o", markersize=3, label=f"{label} (L-mAP {lmap:.2f})")
+    ax.set_xlabel("distance threshold τ (px)")
+    ax.set_ylabel("L-AP (%)")
+    ax.set_ylim(0, 100)
+    ax.set_xlim(left=0)
+    ax.grid(alpha=0.3)
+    ax.set_title(title)
+    if curves:
+        ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def _key(curve: Mapping, tau: float):
+    for k in curve:
+        if float(k) == tau:
+            return k
+    raise KeyError(tau)
+
+
+def draw_points(
+    image: np.ndarray,
+    pred: np.ndarray | None = None,
+    gt: np.ndarray | None = None,
+    radius: int = 3,
+    count: bool = True,
+) -> np.ndarray:
+    """RGB uint8 overlay: ground truth as green rings, predictions as red dots, and the count."""
+    import cv2
+
+    out = np.ascontiguousarray(image.copy())
+    if gt is not None:
+        for x, y in np.asarray(gt)[:, :2]:
+            cv2.circle(out, (int(round(x)), int(round(y))), radius + 2, (0, 255, 0), 1, cv2.LINE_AA)
+    if pred is not None:
+        for x, y in np.asarray(pred)[:, :2]:
+            cv2.circle(out, (int(round(x)), int(round(y))), radius, (255, 0, 0), -1, cv2.LINE_AA)
+    if count:
+        n_pred = 0 if pred is None else len(pred)
+        text = f"count {n_pred}" + ("" if gt is None else f" / gt {len(gt)}")
+        scale = max(0.5, out.shape[1] / 1600)
+        cv2.putText(out, text, (10, int(30 * scale)), cv2.FONT_HERSHEY_SIMPLEX, scale, (0, 0, 0), 4, cv2.LINE_AA)
+        cv2.putText(out, text, (10, int(30 * scale)), cv2.FONT_HERSHEY_SIMPLEX, scale, (255, 255, 255), 1, cv2.LINE_AA)
+    return out

@@ -1,0 +1,193 @@
+"""The run browser's API: find local run records, filter and sort them, build reports.
+
+A run is a directory holding ``run.json`` (see :mod:`dotloc.training.records`), possibly with
+``metrics.json`` (final test metrics) and ``epochs.jsonl``. Everything here works offline; runs
+that were synced to W&B carry their link.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from dotloc.errors import ConfigError
+
+COLUMNS = (
+    "started", "data", "encoder", "loss", "pd", "epochs", "best_val",
+    "test_lmap", "ap@10", "ap@15", "ap@20", "params", "status", "path",
+)
+
+
+@dataclass
+class Run:
+    """One training run's record."""
+
+    path: Path
+    record: dict[str, Any]
+    metrics: dict[str, Any] = field(default_factory=dict)
+
+    def get(self, key: str) -> Any:
+        """A column value: record fields, ``test_lmap`` and ``ap@T`` from the test metrics."""
+        if key == "path":
+            return str(self.path)
+        if key == "test_lmap":
+            return self.metrics.get("lmap", self.record.get("test", {}).get("lmap"))
+        if key.startswith("ap@"):
+            return (self.metrics.get("ap") or {}).get(key[3:], self.record.get("test", {}).get(key))
+        if key in self.metrics and key not in self.record:
+            return self.metrics[key]
+        return self.record.get(key)
+
+    @property
+    def ap_curve(self) -> dict[str, float]:
+        """AP (percent) per distance threshold from the test metrics."""
+        return dict(self.metrics.get("ap") or {})
+
+    @property
+    def label(self) -> str:
+        pd = "PD" if self.record.get("pd") else self.record.get("stem", "?")
+        return f"{self.record.get('encoder', '?')} {str(self.record.get('loss', '?')).upper()} {pd}"
+
+
+def find_runs(root: str | os.PathLike) -> list[Run]:
+    """All runs below ``root`` (a log directory, a multirun directory or one run directory)."""
+    root = Path(root).expanduser()
+    if not root.exists():
+        raise ConfigError(f"No such directory: {root}. Runs are recorded under logs/ (paths.log_dir).")
+    runs = []
+    for record_path in sorted(root.rglob("run.json")):
+        try:
+            record = json.loads(record_path.read_text())
+        except json.JSONDecodeError as err:
+            raise ConfigError(f"{record_path} is not valid JSON ({err}); fix or remove that run.") from err
+        metrics_path = record_path.with_name("metrics.json")
+        metrics = json.loads(metrics_path.read_text()) if metrics_path.is_file() else {}
+        runs.append(Run(record_path.parent, record, metrics))
+    return runs
+
+
+def _matches(value: Any, wanted: str) -> bool:
+    if isinstance(value, bool):
+        return str(value).lower() == wanted.lower()
+    if isinstance(value, (list, tuple)):
+        return wanted in [str(v) for v in value]
+    return str(value) == wanted
+
+
+def filter_runs(runs: Iterable[Run], filters: Sequence[str]) -> list[Run]:
+    """Runs matching every ``key=value`` filter (e.g. ``encoder=resnet18``, ``pd=true``, ``tags=x``)."""
+    parsed = []
+    for item in filters:
+        if "=" not in item:
+            raise ConfigError(f"Filter {item!r} must look like key=value (e.g. encoder=mit_b2, loss=pdl).")
+        key, value = item.split("=", 1)
+        parsed.append((key, value))
+    return [r for r in runs if all(_matches(r.get(k), v) for k, v in parsed)]
+
+
+def sort_runs(runs: list[Run], key: str | None, descending: bool = True) -> list[Run]:
+    """Runs sorted by a column; missing values last."""
+    if not key:
+        return sorted(runs, key=lambda r: str(r.get("started") or ""), reverse=True)
+    present = [r for r in runs if r.get(key) is not None]
+    missing = [r for r in runs if r.get(key) is None]
+    return sorted(present, key=lambda r: r.get(key), reverse=descending) + missing
+
+
+def _fmt(value: Any) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return f"{value:.2f}"
+    if isinstance(value, int) and value > 100_000:
+        return f"{value / 1e6:.1f}M"
+    return str(value)
+
+
+def runs_rows(runs: Sequence[Run], columns: Sequence[str] = COLUMNS) -> list[list[str]]:
+    """Formatted table rows of ``runs``."""
+    return [[_fmt(r.get(c)) for c in columns] for r in runs]
+
+
+ABLATION_HEADER = ("Encoder", "Loss", "PD")
+
+
+def ablation_table(runs: Sequence[Run], metrics: Sequence[str] = ("test_lmap", "ap@10")) -> tuple[list[str], list[list[Any]]]:
+    """The paper's Table 4 layout: one row per encoder x loss x PD, metric columns per dataset.
+
+    Several runs of one cell (seeds) are averaged. Returns ``(header, rows)`` with numbers.
+    """
+    datasets = sorted({str(r.get("data")) for r in runs})
+    cells: dict[tuple, dict[str, list[float]]] = {}
+    for r in runs:
+        key = (str(r.get("encoder")), str(r.get("loss")).upper(), "yes" if r.get("pd") else "no")
+        for m in metrics:
+            value = r.get(m)
+            if value is not None:
+                cells.setdefault(key, {}).setdefault(f"{r.get('data')}:{m}", []).append(float(value))
+    names = {"test_lmap": "L-mAP"}
+    header = list(ABLATION_HEADER) + [f"{d} {names.get(m, 'L-AP@' + m[3:] if m.startswith('ap@') else m)}" for d in datasets for m in metrics]
+    order = {"MSE": 0, "PDL": 1}
+    rows = []
+    for key in sorted(cells, key=lambda k: (k[0], order.get(k[1], 2), k[2])):
+        values = cells[key]
+        row: list[Any] = list(key)
+        for d in datasets:
+            for m in metrics:
+                vals = values.get(f"{d}:{m}")
+                row.append(sum(vals) / len(vals) if vals else None)
+        rows.append(row)
+    return header, rows
+
+
+def markdown_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
+    """A GitHub markdown table (numbers with two decimals)."""
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    for row in rows:
+        lines.append("| " + " | ".join(_fmt(v) for v in row) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def csv_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
+    """The same table as CSV text."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer)
+    writer.writerow(header)
+    for row in rows:
+        writer.writerow(["" if v is None else (f"{v:.4f}" if isinstance(v, float) else v) for v in row])
+    return buffer.getvalue()
+
+
+def write_report(runs: Sequence[Run], out_dir: str | os.PathLike) -> dict[str, Path]:
+    """Write ``ablation.md``, ``ablation.csv`` and ``lap_curves.png`` for ``runs`` into ``out_dir``."""
+    from dotloc.reporting.plots import plot_lap_curves
+
+    if not runs:
+        raise ConfigError("No runs to report on: check the directory or the filters.")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    header, rows = ablation_table(runs)
+    links = [f"- {r.label} ({r.get('data')}): {r.record['wandb_url']}" for r in runs if r.record.get("wandb_url")]
+    md = markdown_table(header, rows)
+    if links:
+        md += "\nW&B runs:\n" + "\n".join(links) + "\n"
+    paths = {"markdown": out / "ablation.md", "csv": out / "ablation.csv", "plot": out / "lap_curves.png"}
+    paths["markdown"].write_text(md)
+    paths["csv"].write_text(csv_table(header, rows))
+    curves = {}
+    for r in runs:
+        if r.ap_curve:
+            label = f"{r.label} [{r.get('data')}]"
+            while label in curves:
+                label += "'"
+            curves[label] = r.ap_curve
+    plot_lap_curves(curves, paths["plot"], title="L-AP vs distance threshold (test)")
+    return paths

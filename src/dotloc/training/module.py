@@ -1,0 +1,203 @@
+"""The LightningModule: the Dot network trained with PDL or MSE and deep supervision."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import lightning as L
+import torch
+
+from dotloc.errors import ConfigError, NonFiniteLossError
+from dotloc.evaluation.metric import LocalizationMetrics
+from dotloc.losses import READOUT, build_loss
+from dotloc.models import build_model
+from dotloc.point_extraction import extract_points
+from dotloc.targets import gaussian_targets
+from dotloc.training.optim import build_optimizer, cosine_per_epoch
+
+NONFINITE = ("raise", "skip")
+
+
+class DotModule(L.LightningModule):
+    """Dot localisation, trained the way the authors trained it.
+
+    Args:
+        model: :func:`dotloc.build_model` arguments (``encoder``, ``stem``, ``factor``,
+            ``encoder_weights``, options such as ``decoder_attention``).
+        loss: ``name`` (``pdl`` or ``mse``) and the loss's options.
+        optimizer: ``name``, ``lr``, ``weight_decay``.
+        scheduler: ``name`` (``cosine_epoch``, the authors' schedule, or ``none``), ``eta_min``.
+        extraction: point-extraction options for validation and test (``threshold``,
+            ``kernel``, ``offset``, ``refine``).
+        evaluation: ``mode`` (``toolkit`` or ``strict``) of the L-AP metric.
+        normalization: ``mean`` and ``std`` of the training data (stored with the model).
+        image_size, mask_size: network input and mask size, (w, h).
+        nonfinite: ``raise`` (stop, naming the batch's images) or ``skip`` (skip the batch and count).
+    """
+
+    def __init__(
+        self,
+        model: dict[str, Any],
+        loss: dict[str, Any],
+        optimizer: dict[str, Any],
+        scheduler: dict[str, Any],
+        extraction: dict[str, Any],
+        evaluation: dict[str, Any],
+        normalization: dict[str, list[float]],
+        image_size: list[int],
+        mask_size: list[int],
+        nonfinite: str = "raise",
+    ) -> None:
+        super().__init__()
+        if nonfinite not in NONFINITE:
+            raise ConfigError(f"nonfinite must be one of {NONFINITE}; got {nonfinite!r}.")
+        loss = dict(loss)
+        loss_name = loss.pop("name")
+        model = dict(model)
+        weights = model.pop("encoder_weights", None)
+        model.setdefault("readout", READOUT.get(loss_name, "sigmoid"))
+        self.network = build_model(encoder_weights=weights, **model)
+        self.network.set_normalization(normalization["mean"], normalization["std"])
+        self.loss_fn = build_loss(loss_name, factor=self.network.factor, **loss)
+        # Stored so a checkpoint rebuilds the network without downloading weights again.
+        self.save_hyperparameters(
+            {
+                "model": dict(self.network.config),
+                "loss": {"name": loss_name, **loss},
+                "optimizer": dict(optimizer),
+                "scheduler": dict(scheduler),
+                "extraction": dict(extraction),
+                "evaluation": dict(evaluation),
+                "normalization": {k: [float(v) for v in vals] for k, vals in normalization.items()},
+                "readout": self.network.readout,
+                "image_size": list(image_size),
+                "mask_size": list(mask_size),
+                "nonfinite": nonfinite,
+            }
+        )
+        self.image_size = tuple(int(v) for v in image_size)
+        self.mask_size = tuple(int(v) for v in mask_size)
+        self.extraction = dict(extraction)
+        mode = evaluation.get("mode", "toolkit")
+        self.val_metrics = LocalizationMetrics(mode=mode)
+        self.test_metrics = LocalizationMetrics(mode=mode)
+        self.skipped_batches = 0
+        self.test_results: dict[str, Any] = {}
+
+    # -- shared ---------------------------------------------------------------------------
+    def forward(self, images: torch.Tensor) -> list[torch.Tensor]:
+        return self.network(images)
+
+    def targets(self, batch: dict[str, Any], outputs: list[torch.Tensor]) -> torch.Tensor:
+        """Gaussian target masks for the batch at the outputs' mask size."""
+        height, width = batch["image"].shape[-2:]
+        mask_h, mask_w = outputs[0].shape[-2:]
+        f = self.network.factor
+        return gaussian_targets(
+            batch["points"], image_size=(mask_w * f, mask_h * f), mask_size=(mask_w, mask_h),
+            device=outputs[0].device,
+        )
+
+    def compute_loss(self, batch: dict[str, Any]) -> tuple[dict[str, torch.Tensor], list[torch.Tensor]]:
+        outputs = self.network(batch["image"])
+        target = self.targets(batch, outputs)
+        losses = self.loss_fn(outputs, target, batch["points"], epoch=self.current_epoch)
+        return losses, outputs
+
+    def predictions(self, batch: dict[str, Any], main: torch.Tensor) -> list[torch.Tensor]:
+        """Points (x, y, conf) per image in original frame pixels; points in the padding dropped."""
+        points = extract_points(
+            main, factor=self.network.factor, readout=self.network.readout, **self.extraction
+        )
+        scale = batch["scale"].to(main.device, torch.float32)
+        sizes = batch["orig_size"].to(main.device)
+        out = []
+        for b, p in enumerate(points):
+            p = p.clone()
+            p[:, :2] *= scale[b]
+            inside = (p[:, 0] < sizes[b, 0]) & (p[:, 1] < sizes[b, 1])
+            out.append(p[inside])
+        return out
+
+    # -- training -------------------------------------------------------------------------
+    def training_step(self, batch: dict[str, Any], batch_idx: int):
+        if batch["image"].shape[0] == 0:  # every sample of the batch was unreadable (on_error=skip)
+            return None
+        losses, _ = self.compute_loss(batch)
+        loss = losses["loss"]
+        finite = torch.isfinite(loss.detach()).float()
+        if self.trainer.world_size > 1:
+            finite = self.trainer.strategy.reduce(finite, reduce_op="min")
+        if finite.item() < 1:
+            names = ", ".join(batch.get("stem", [])[:16])
+            if self.hparams.nonfinite == "raise":
+                raise NonFiniteLossError(
+                    f"Non-finite loss ({loss.item()}) at epoch {self.current_epoch}, step "
+                    f"{self.global_step}, on a batch of images: {names}. Check these images and "
+                    f"labels, lower optimizer.lr, or run with nonfinite=skip to skip such batches."
+                )
+            self.skipped_batches += 1
+            self.log("train/skipped_batches", float(self.skipped_batches), on_step=True)
+            return None
+        batch_size = batch["image"].shape[0]
+        for name, value in losses.items():
+            self.log(f"train/{name}", value, on_step=True, on_epoch=True, prog_bar=name == "loss", batch_size=batch_size)
+        return loss
+
+    def on_train_epoch_end(self) -> None:
+        if self.skipped_batches:
+            self.print(f"Skipped {self.skipped_batches} batches with a non-finite loss so far.")
+
+    # -- validation / test ----------------------------------------------------------------
+    def _eval_step(self, batch: dict[str, Any], metrics: LocalizationMetrics, stage: str) -> None:
+        if batch["image"].shape[0] == 0:  # every sample of the batch was unreadable (on_error=skip)
+            return
+        losses, outputs = self.compute_loss(batch)
+        self.log(f"{stage}/loss", losses["loss"], on_epoch=True, sync_dist=True, batch_size=batch["image"].shape[0])
+        preds = self.predictions(batch, outputs[0])
+        metrics.update(preds, batch["orig_points"], batch["sequence"], batch["frame"], batch["index"])
+
+    def validation_step(self, batch: dict[str, Any], batch_idx: int) -> None:
+        self._eval_step(batch, self.val_metrics, "val")
+
+    def test_step(self, batch: dict[str, Any], batch_idx: int) -> None:
+        self._eval_step(batch, self.test_metrics, "test")
+
+    def _log_metrics(self, metrics: LocalizationMetrics, stage: str) -> dict[str, Any]:
+        values = metrics.compute()
+        scalars = {f"{stage}/{k}": float(v) for k, v in values.items() if isinstance(v, (int, float))}
+        self.log_dict(scalars, sync_dist=False)
+        metrics.reset()
+        return values
+
+    def on_validation_epoch_end(self) -> None:
+        self._log_metrics(self.val_metrics, "val")
+
+    def on_test_epoch_end(self) -> None:
+        self.test_results = self._log_metrics(self.test_metrics, "test")
+
+    # -- optimisation ---------------------------------------------------------------------
+    def configure_optimizers(self):
+        opt_cfg = dict(self.hparams.optimizer)
+        optimizer = build_optimizer(self.parameters(), **opt_cfg)
+        sched_cfg = dict(self.hparams.scheduler)
+        name = sched_cfg.pop("name", "cosine_epoch")
+        if name in (None, "none"):
+            return optimizer
+        if name != "cosine_epoch":
+            raise ConfigError(f"Unknown scheduler {name!r}; choose cosine_epoch or none.")
+        scheduler = cosine_per_epoch(optimizer, self.steps_per_epoch(), **sched_cfg)
+        return {"optimizer": optimizer, "lr_scheduler": {"scheduler": scheduler, "interval": "step"}}
+
+    def steps_per_epoch(self) -> int:
+        """Optimiser steps in one training epoch."""
+        trainer = self.trainer
+        if trainer.max_epochs and trainer.max_epochs > 0:
+            total = trainer.estimated_stepping_batches
+            if math.isfinite(total):
+                return max(1, int(total // trainer.max_epochs))
+        batches = trainer.num_training_batches
+        if not math.isfinite(batches):
+            return 1
+        return max(1, math.ceil(batches / trainer.accumulate_grad_batches))

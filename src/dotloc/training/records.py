@@ -1,0 +1,161 @@
+"""The local record of a run: what ``src/runs.py`` lists and reports, with or without W&B.
+
+Every run directory gets:
+
+- ``config.yaml``: the resolved config (written once; a resumed run keeps it),
+- ``run.json``: status, start / end time, data, encoder, loss, stem, factor, parameters,
+  epochs, best validation metric, checkpoint paths, W&B run link, sweep group,
+- ``epochs.jsonl``: one line of metrics per validation epoch,
+- ``metrics.json``: the final test metrics (the evaluation's keys, AP per threshold included).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+import lightning as L
+from lightning.pytorch.callbacks import Callback, ModelCheckpoint
+
+RUN_FILE = "run.json"
+EPOCHS_FILE = "epochs.jsonl"
+METRICS_FILE = "metrics.json"
+CONFIG_FILE = "config.yaml"
+
+
+def write_json(path: str | os.PathLike, data: dict[str, Any]) -> None:
+    """Write JSON atomically (temporary file, then rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(data, indent=2, default=_default) + "\n")
+    os.replace(tmp, path)
+
+
+def _default(value: Any) -> Any:
+    if hasattr(value, "item"):
+        return value.item()
+    if isinstance(value, Path):
+        return str(value)
+    return str(value)
+
+
+def metrics_document(values: dict[str, Any], mode: str) -> dict[str, Any]:
+    """``metrics.json`` content from a metric's computed values."""
+    doc: dict[str, Any] = {"mode": mode}
+    ap = values.get("ap") or {}
+    doc["lmap"] = float(values["lmap"])
+    doc["ap"] = {str(int(t) if float(t).is_integer() else t): float(v) for t, v in ap.items()}
+    for key in ("f1@5", "precision@5", "recall@5", "mae", "rmse", "nmae"):
+        if key in values:
+            doc[key] = float(values[key])
+    for key in ("n_images", "n_gt", "n_pred"):
+        if key in values:
+            doc[key] = int(values[key])
+    return doc
+
+
+class RunRecord(Callback):
+    """Keeps ``run.json``, ``epochs.jsonl`` and ``metrics.json`` of the run up to date."""
+
+    def __init__(self, run_dir: str | os.PathLike, summary: dict[str, Any], monitor: str, mode: str = "max") -> None:
+        self.run_dir = Path(run_dir)
+        self.summary = dict(summary)
+        self.monitor = monitor
+        self.mode = mode
+        self.record: dict[str, Any] = {}
+
+    def _write(self, trainer: L.Trainer) -> None:
+        if trainer.is_global_zero:
+            write_json(self.run_dir / RUN_FILE, self.record)
+
+    def _checkpoints(self, trainer: L.Trainer) -> dict[str, Any]:
+        ckpt = next((c for c in trainer.callbacks if isinstance(c, ModelCheckpoint)), None)
+        if ckpt is None:
+            return {}
+        best = ckpt.best_model_score
+        return {
+            "best_ckpt": ckpt.best_model_path or None,
+            "last_ckpt": ckpt.last_model_path or None,
+            "best_score": None if best is None else float(best),
+        }
+
+    def on_fit_start(self, trainer: L.Trainer, pl_module: L.LightningModule) -> None:
+        previous = {}
+        path = self.run_dir / RUN_FILE
+        if path.is_file():
+            previous = json.loads(path.read_text())
+        self.record = {
+            **previous,
+            **self.summary,
+            "status": "running",
+            "started": previous.get("started", time.strftime("%Y-%m-%dT%H:%M:%S")),
+            "run_dir": str(self.run_dir),
+            "monitor": self.monitor,
+            "params": sum(p.numel() for p in pl_module.parameters()),
+            "resumed": bool(previous),
+        }
+        url = _wandb_url(trainer)
+        if url:
+            self.record["wandb_url"] = url
+        self._write(trainer)
+
+    def on_validation_end(self, trainer: L.Trainer, pl_module: L.LightningModule) -> None:
+        # after the module's on_validation_epoch_end, so this epoch's metrics are logged
+        if trainer.sanity_checking or not trainer.is_global_zero:
+            return
+        metrics = {k: float(v) for k, v in trainer.callback_metrics.items() if v.numel() == 1}
+        line = {"epoch": trainer.current_epoch, "step": trainer.global_step, **metrics}
+        with open(self.run_dir / EPOCHS_FILE, "a") as handle:
+            handle.write(json.dumps(line) + "\n")
+        value = metrics.get(self.monitor)
+        if value is not None:
+            best = self.record.get("best_val")
+            if best is None or (value > best if self.mode == "max" else value < best):
+                self.record["best_val"] = value
+                self.record["best_epoch"] = trainer.current_epoch
+        self.record["epochs"] = trainer.current_epoch + 1
+        self.record.update(self._checkpoints(trainer))
+        self._write(trainer)
+
+    def on_fit_end(self, trainer: L.Trainer, pl_module: L.LightningModule) -> None:
+        self.record.update(self._checkpoints(trainer))
+        self.record["status"] = "trained"
+        self.record["epochs"] = trainer.current_epoch
+        self._write(trainer)
+
+    def on_test_end(self, trainer: L.Trainer, pl_module: L.LightningModule) -> None:
+        values = getattr(pl_module, "test_results", None)
+        if not values or not trainer.is_global_zero:
+            return
+        doc = metrics_document(values, pl_module.hparams.evaluation.get("mode", "toolkit"))
+        write_json(self.run_dir / METRICS_FILE, doc)
+        self.record["test"] = {k: doc[k] for k in ("lmap", "f1@5", "mae") if k in doc}
+        self.record["test"].update({f"ap@{t}": doc["ap"][t] for t in ("5", "10", "15", "20") if t in doc["ap"]})
+        self.record["status"] = "finished"
+        self.record["finished"] = time.strftime("%Y-%m-%dT%H:%M:%S")
+        self._write(trainer)
+
+    def on_exception(self, trainer: L.Trainer, pl_module: L.LightningModule, exception: BaseException) -> None:
+        self.record["status"] = "interrupted" if isinstance(exception, KeyboardInterrupt) else "failed"
+        self.record["error"] = f"{type(exception).__name__}: {exception}"
+        self.record.update(self._checkpoints(trainer))
+        self._write(trainer)
+
+
+def _wandb_url(trainer: L.Trainer) -> str | None:
+    from lightning.pytorch.loggers import WandbLogger
+
+    for logger in trainer.loggers:
+        if isinstance(logger, WandbLogger):
+            try:
+                run = logger.experiment
+                if getattr(run, "settings", None) is not None and run.settings.mode == "offline":
+                    return None
+                return getattr(run, "url", None)
+            except Exception:  # a logging problem must not stop training
+                return None
+    return None

@@ -1,0 +1,75 @@
+"""Training configs: stem and factor resolution, and clear errors for wrong values."""
+
+from __future__ import annotations
+
+import pytest
+from omegaconf import OmegaConf
+
+from dotloc.errors import ConfigError
+from dotloc.training.config import resolve_factor, resolve_precision, resolve_train_config
+
+from .conftest import compose_train
+
+
+def test_pd_switch_picks_the_stem_and_sizes_give_the_factor(tmp_path) -> None:
+    cfg = resolve_train_config(compose_train(["pd=false"], tmp_path))
+    assert cfg.model.stem == "interpolate" and cfg.model.factor == 4
+    cfg = resolve_train_config(compose_train(["pd=true", "data=upcount"], tmp_path))
+    assert cfg.model.stem == "pd" and cfg.model.factor == 4 and list(cfg.data.mask_size) == [960, 544]
+    cfg = resolve_train_config(compose_train(["data=dronecrowd"], tmp_path))
+    assert cfg.model.factor == 2
+
+
+def test_factor_override_sets_the_mask_size(tmp_path) -> None:
+    cfg = resolve_train_config(compose_train(["data=upcount", "model.factor=8"], tmp_path))
+    assert list(cfg.data.mask_size) == [480, 272]
+
+
+def test_explicit_stem_wins_over_pd(tmp_path) -> None:
+    cfg = resolve_train_config(compose_train(["model.stem=none", "model.factor=2"], tmp_path))
+    assert cfg.model.stem == "none"
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (["encoder.name=resnet19"], "Unknown encoder 'resnet19'"),
+        (["model.factor=3"], "power of two"),
+        (["model.factor=64"], "does not fit data.image_size 512x288"),
+        (["data.mask_size=[100,72]"], "not one integer multiple"),
+        (["model.stem=bilinear"], "Unknown model.stem 'bilinear'"),
+        (["pd=maybe"], "pd must be true or false"),
+    ],
+)
+def test_wrong_values_raise_clear_errors(tmp_path, overrides, message) -> None:
+    with pytest.raises(ConfigError, match=message):
+        resolve_train_config(compose_train(overrides, tmp_path))
+
+
+def test_unknown_group_option_lists_the_choices(tmp_path) -> None:
+    from hydra.errors import MissingConfigException
+
+    with pytest.raises(MissingConfigException) as info:
+        compose_train(["loss=l1"], tmp_path)
+    assert "mse" in str(info.value) and "pdl" in str(info.value)
+
+
+def test_precision_follows_the_hardware() -> None:
+    import torch
+
+    assert resolve_precision("auto") == ("16-mixed" if torch.cuda.is_available() else "32-true")
+    assert resolve_precision("bf16-mixed") == "bf16-mixed"
+
+
+def test_factor_from_sizes() -> None:
+    assert resolve_factor([3840, 2176], [960, 544], None, "pd") == (4, [960, 544])
+    assert resolve_factor([1920, 1088], None, 2, "interpolate") == (2, [960, 544])
+    with pytest.raises(ConfigError, match="Set data.mask_size or model.factor"):
+        resolve_factor([1920, 1088], None, None, "pd")
+
+
+def test_every_experiment_config_composes(tmp_path) -> None:
+    for name in ("quickstart", "upcount_paper", "dronecrowd_paper", "cross_dataset"):
+        cfg = resolve_train_config(compose_train([f"experiment={name}"], tmp_path))
+        assert cfg.experiment_name == name
+        OmegaConf.to_container(cfg, resolve=True)  # every interpolation resolves

@@ -1,0 +1,111 @@
+"""A tiny multirun sweep, its report, resuming, W&B offline files and the run browser."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+from pathlib import Path
+
+from dotloc.reporting.runs import ablation_table, filter_runs, find_runs, sort_runs
+
+from .conftest import run_script, tiny_overrides
+
+FAST = ["trainer.max_epochs=1", "trainer.limit_train_batches=1", "trainer.limit_val_batches=1", "trainer.limit_test_batches=1"]
+
+
+def test_multirun_grid_and_report(tiny_data, tmp_path) -> None:
+    sweep = tmp_path / "multirun"
+    args = [
+        "-m", "encoder=resnet18", "loss=pdl,mse", "pd=true,false",
+        *tiny_overrides(tiny_data, sweep / "x"), *FAST, f"hydra.sweep.dir={sweep}",
+    ]
+    result = run_script("train.py", args)
+    assert result.returncode == 0, result.stderr[-3000:]
+    runs = find_runs(sweep)
+    assert len(runs) == 4
+    assert {(r.get("loss"), r.get("pd")) for r in runs} == {("pdl", True), ("pdl", False), ("mse", True), ("mse", False)}
+    assert all(r.get("status") == "finished" and r.get("sweep") == "multirun" for r in runs)
+    assert all(Path(r.record["best_ckpt"]).is_file() for r in runs)
+
+    report = run_script("runs.py", ["report", str(sweep), "--out", str(tmp_path / "report")])
+    assert report.returncode == 0, report.stderr
+    md = (tmp_path / "report" / "ablation.md").read_text()
+    assert md.count("| resnet18 |") == 4
+    rows = list(csv.reader((tmp_path / "report" / "ablation.csv").open()))
+    assert rows[0][:3] == ["Encoder", "Loss", "PD"] and len(rows) == 5
+    by_key = {(r[1], r[2]): float(r[3]) for r in rows[1:]}
+    for run in runs:  # the table holds each run's test L-mAP
+        key = (run.get("loss").upper(), "yes" if run.get("pd") else "no")
+        assert abs(by_key[key] - run.metrics["lmap"]) < 1e-3
+    png = (tmp_path / "report" / "lap_curves.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+
+    listing = run_script("runs.py", [str(sweep), "loss=mse", "--sort", "test_lmap"])
+    assert listing.returncode == 0 and "2 runs" in listing.stdout
+
+
+def test_resume_from_last_checkpoint(tiny_data, tmp_path) -> None:
+    run_dir = tmp_path / "run"
+    base = [*tiny_overrides(tiny_data, run_dir), "encoder=resnet18", "trainer.limit_train_batches=2",
+            "trainer.limit_val_batches=1", "trainer.limit_test_batches=1"]
+    first = run_script("train.py", [*base, "trainer.max_epochs=1", f"hydra.run.dir={run_dir}"])
+    assert first.returncode == 0, first.stderr[-3000:]
+    assert (run_dir / "checkpoints" / "last.ckpt").is_file()
+    second = run_script("train.py", [f"resume={run_dir}", "trainer.max_epochs=2"])
+    assert second.returncode == 0, second.stderr[-3000:]
+    record = json.loads((run_dir / "run.json").read_text())
+    assert record["resumed"] is True and record["status"] == "finished"
+    epochs = [json.loads(line)["epoch"] for line in (run_dir / "epochs.jsonl").read_text().splitlines()]
+    assert epochs == [0, 1]  # the second invocation trained epoch 1 only
+    import torch
+
+    ckpt = torch.load(run_dir / "checkpoints" / "last.ckpt", weights_only=True)
+    assert ckpt["global_step"] == 4  # 2 epochs x 2 batches
+
+
+def test_resume_refuses_group_overrides(tiny_data, tmp_path) -> None:
+    run_dir = tmp_path / "nothing"
+    result = run_script("train.py", [f"resume={run_dir}"])
+    assert result.returncode == 2 and "config.yaml" in result.stderr
+
+
+def test_wandb_writes_offline_run_files_without_network(tiny_data, tmp_path) -> None:
+    run_dir = tmp_path / "run"
+    env = {k: v for k, v in os.environ.items() if not k.startswith("WANDB_")}
+    env["HOME"] = str(tmp_path / "home")  # no ~/.netrc with a W&B key
+    args = [*tiny_overrides(tiny_data, run_dir), "logger=wandb", "encoder=resnet18", *FAST, f"hydra.run.dir={run_dir}"]
+    import subprocess
+    import sys
+
+    from .conftest import ROOT
+
+    result = subprocess.run([sys.executable, str(ROOT / "src" / "train.py"), *args], cwd=ROOT,
+                            capture_output=True, text=True, timeout=600, env=env)
+    assert result.returncode == 0, result.stderr[-3000:]
+    offline = list((run_dir / "wandb").glob("offline-run-*"))
+    assert len(offline) == 1
+    assert list(offline[0].glob("*.wandb"))
+    record = json.loads((run_dir / "run.json").read_text())
+    assert "wandb_url" not in record
+
+
+def test_run_browser_filters_sorts_and_tables(tmp_path) -> None:
+    def fake(name: str, encoder: str, loss: str, pd: bool, lmap: float) -> None:
+        d = tmp_path / name
+        d.mkdir()
+        (d / "run.json").write_text(json.dumps({"encoder": encoder, "loss": loss, "pd": pd, "data": "synthetic",
+                                                "status": "finished", "started": name}))
+        (d / "metrics.json").write_text(json.dumps({"lmap": lmap, "ap": {"10": lmap + 5}}))
+
+    fake("a", "resnet18", "pdl", True, 60.0)
+    fake("b", "resnet18", "pdl", True, 64.0)  # a second seed of the same cell
+    fake("c", "resnet18", "mse", False, 40.0)
+    runs = find_runs(tmp_path)
+    assert [r.path.name for r in sort_runs(runs, "test_lmap")] == ["b", "a", "c"]
+    assert [r.path.name for r in filter_runs(runs, ["loss=mse"])] == ["c"]
+    assert [r.path.name for r in filter_runs(runs, ["pd=true"])] == ["a", "b"] or sorted(
+        r.path.name for r in filter_runs(runs, ["pd=true"])) == ["a", "b"]
+    header, rows = ablation_table(runs)
+    assert header == ["Encoder", "Loss", "PD", "synthetic L-mAP", "synthetic L-AP@10"]
+    assert rows == [["resnet18", "MSE", "no", 40.0, 45.0], ["resnet18", "PDL", "yes", 62.0, 67.0]]
