@@ -16,6 +16,7 @@ _LAZY = {
     "build_model": "dotloc.models",
     "load_official_checkpoint": "dotloc.models.official",
     "load_model": "dotloc.checkpoint",
+    "predict_points": "dotloc.inference",
 }
 
 __all__ = ["DotlocError", "__version__", *_LAZY]

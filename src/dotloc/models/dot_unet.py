@@ -97,10 +97,10 @@ class DotNet(nn.Module):
 
     def normalize(self, images: torch.Tensor) -> torch.Tensor:
         """Turn (B, C, H, W) images in 0..255 (uint8) or 0..1 (float) into network input."""
-        x = images.float()
+        x = images.float() if images.dtype == torch.uint8 else images.float().clone()
         if images.dtype == torch.uint8:
-            x = x / 255.0
-        return (x - self.mean.view(1, -1, 1, 1)) / self.std.view(1, -1, 1, 1)
+            x.div_(255.0)
+        return x.sub_(self.mean.view(1, -1, 1, 1)).div_(self.std.view(1, -1, 1, 1))
 
     def mask_size(self, height: int, width: int) -> tuple[int, int]:
         """(h, w) of the output masks for an input of ``height`` x ``width``."""
