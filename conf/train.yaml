@@ -13,6 +13,7 @@ defaults:
   - callbacks: default
   - test_data: null
   - experiment: null
+  - ablation: null       # a Table 4 row: mse, pdl, pdl_pd (or sliding_window)
 
 task_name: train
 experiment_name: null
@@ -36,6 +37,20 @@ model:
   n_heads: 3            # deep supervision on the three finest decoder levels
   decoder_attention: null   # null, scse or cbam
   stem_options: {}      # e.g. {coordinate_attention: false}
+  offset_head: false    # a 2-channel sub-cell offset head (on by itself when loss.offset_weight > 0)
+
+# Gaussian targets. The paper: 3x3 (radius 1), sigma 0.5 cells, on cell int(x / f).
+targets:
+  sigma: 0.5
+  radius: 1
+  subpixel: false       # centre each Gaussian on the exact point (for refine=quadratic)
+  sigma_mode: fixed     # fixed | altitude (head size at the frame's altitude) | density (kNN)
+  head_px_at_1m: 325.5  # altitude mode: head diameter in px times altitude in m (synthetic: 2170 px focal x 0.15 m)
+  altitude_scale: 0.37  # sigma = scale * head diameter / f
+  knn: 3                # density mode: sigma = beta * mean distance to the k nearest heads / f
+  density_beta: 0.3
+  min_sigma: 0.3
+  max_sigma: 2.0
 
 optimizer:
   name: adamw

@@ -21,6 +21,8 @@ on_error: raise              # raise | skip (unreadable samples skipped with a w
 max_samples: null            # int, or {train: n, val: n, test: n}: the first n frames
 predict_path: null
 drop_last: true
+train_crop: null             # [w, h]: train on random crops of this size at native resolution
+                             # (a sliding-window model); val / test keep whole frames
 mosaic:
   p: 0.8
   split_range: [0.3, 0.7]

@@ -16,8 +16,10 @@ encoder:
 data:
   batch_size: 8
   num_workers: 2
+optimizer:
+  lr: 1.0e-3            # from random initialisation 1e-3 learns much faster than the paper's 3e-4
 trainer:
-  max_epochs: 30
+  max_epochs: 40
 monitor:
   metric: val/lmap
   patience: 20

@@ -3,7 +3,8 @@
 sigmoid (or output / 500 for MSE-trained models) -> 3x3 max-pool peaks -> threshold -> mask
 cell (row, col) to image pixel (col * f, row * f), as in the authors' code. Optionally the
 cell-centre offset ``(f - 1) / 2`` and a sub-cell refinement of each peak from its 3x3
-neighbourhood (``quadratic`` fit or ``softargmax``) move points off the cell corner.
+neighbourhood (``quadratic``: a parabola through the log scores, exact for a Gaussian peak; or
+``softargmax``) move points off the cell corner.
 """
 
 from __future__ import annotations
@@ -68,6 +69,9 @@ def subcell_offsets(scores: torch.Tensor, peaks: Peaks, method: str) -> tuple[to
     offs = torch.arange(-1, 2, device=s.device)
     patch = s[b[:, None, None], r[:, None, None] + offs[None, :, None], c[:, None, None] + offs[None, None, :]]
     if method == "quadratic":
+        # a parabola through the log scores: exact for a Gaussian peak
+        patch = patch.clamp_min(1e-6).log()
+
         def fit(minus, centre, plus):
             denom = minus - 2 * centre + plus
             delta = 0.5 * (minus - plus) / torch.where(denom.abs() > 1e-12, denom, torch.ones_like(denom))

@@ -97,8 +97,10 @@ def test_cell_centre_offset_and_refinement() -> None:
     (centre,) = extract_points(logits, factor=4, offset="center")
     assert centre[0, :2].tolist() == [pytest.approx(9.5), pytest.approx(9.5)]
     (quad,) = extract_points(logits, factor=4, refine="quadratic")
-    # parabola through (-1, 0), (0, 1), (1, 0.5): vertex at 0.5 * (0 - 0.5) / (0 - 2 + 0.5) = 1/6
-    assert quad[0, 0].item() == pytest.approx(4 * (2 + 1 / 6), abs=1e-4)
+    # parabola through the log scores (-1, log 1e-6), (0, 0), (1, log 0.5) [the zero is clamped
+    # to 1e-6]: vertex at 0.5 * (l- - l+) / (l- - 2 * 0 + l+)
+    lm, lp = math.log(1e-6), math.log(0.5)
+    assert quad[0, 0].item() == pytest.approx(4 * (2 + 0.5 * (lm - lp) / (lm + lp)), abs=1e-3)
     assert quad[0, 1].item() == pytest.approx(8.0, abs=1e-4)
     (soft,) = extract_points(logits, factor=4, refine="softargmax")
     assert soft[0, 0].item() == pytest.approx(4 * (2 + 0.5 / 1.5), abs=1e-3)

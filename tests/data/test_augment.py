@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import albumentations as A
 import numpy as np
+import torch
 import pytest
 
 from dotloc.data.augment import (
@@ -121,3 +122,21 @@ def test_empty_points_pass_through() -> None:
     compose = build_augmentation(AugmentConfig(), (64, 48))
     out, kept = augment(compose, np.zeros((48, 64, 3), np.uint8), np.zeros((0, 2), np.float32))
     assert out.shape == (48, 64, 3) and kept.shape == (0, 2)
+
+
+def test_train_crop_gives_native_resolution_tiles(tmp_path) -> None:
+    """A sliding-window model trains on random crops of the frame at its own scale."""
+    from dotloc.data import DotDataModule
+    from tests.data.trees import write_upcount
+
+    pts = [[[10.0, 10.0], [100.0, 60.0], [200.0, 100.0]]] * 2
+    root = write_upcount(tmp_path / "up", {"train": {"0001": pts}, "val": {"0002": pts}}, size=(256, 128))
+    dm = DotDataModule("upcount", root, image_size=[256, 128], mask_size=[256, 128], frame_size=[256, 128],
+                       num_workers=0, batch_size=2, train_crop=[64, 32], mosaic={"p": 0.0})
+    dm.setup("fit")
+    batch = next(iter(dm.train_dataloader()))
+    assert batch["image"].shape[-2:] == (32, 64)
+    for pts_ in batch["points"]:
+        assert ((pts_ >= 0) & (pts_ < torch.tensor([64.0, 32.0]))).all()
+    val = next(iter(dm.val_dataloader()))
+    assert val["image"].shape[-2:] == (128, 256)

@@ -174,15 +174,22 @@ class QuarterTurn(A.DualTransform):
         return ()
 
 
-def build_augmentation(config: AugmentConfig, image_size: tuple[int, int]) -> A.Compose | None:
+def build_augmentation(
+    config: AugmentConfig, image_size: tuple[int, int], random_crop: bool = False
+) -> A.Compose | None:
     """The training Compose for ``config``, cropping to ``image_size`` (w, h); None if disabled.
+
+    ``random_crop`` ends it with a plain random crop of ``image_size`` at the native resolution
+    (no resizing): how a sliding-window model is trained on tiles of the full frames.
 
     Call it with ``image=`` (H x W x 3 uint8) and ``keypoints=`` ((N, 2) float32 x, y); keypoints
     leaving the image (crop, rotation) are removed: they left the picture.
     """
-    if not config.enabled:
-        return None
     width, height = image_size
+    crop = A.RandomCrop(height=height, width=width, pad_if_needed=True, fill=0, p=1.0)
+    keypoints = A.KeypointParams(format="xy", remove_invisible=True)
+    if not config.enabled:
+        return A.Compose([crop], keypoint_params=keypoints) if random_crop else None
     transforms = [
         A.HorizontalFlip(p=config.hflip_p),
         A.VerticalFlip(p=config.vflip_p),
@@ -223,13 +230,16 @@ def build_augmentation(config: AugmentConfig, image_size: tuple[int, int]) -> A.
             p=config.color_p,
         ),
         A.RandomGamma(gamma_limit=config.gamma_limit, p=config.gamma_p),
-        A.RandomResizedCrop(
-            size=(height, width), scale=config.crop_scale, ratio=config.crop_ratio, p=config.crop_p
-        ),
     ]
-    return A.Compose(
-        transforms, keypoint_params=A.KeypointParams(format="xy", remove_invisible=True)
-    )
+    if random_crop:  # tiles at the native scale: no resized crop
+        transforms.append(crop)
+    else:
+        transforms.append(
+            A.RandomResizedCrop(
+                size=(height, width), scale=config.crop_scale, ratio=config.crop_ratio, p=config.crop_p
+            )
+        )
+    return A.Compose(transforms, keypoint_params=keypoints)
 
 
 def seed_augmentation(compose: A.Compose, rng: np.random.Generator) -> None:
@@ -241,11 +251,15 @@ def seed_augmentation(compose: A.Compose, rng: np.random.Generator) -> None:
 def augment(
     compose: A.Compose | None, image: np.ndarray, points: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Run ``compose`` on one image and its (N, 2) points; returns the new image and points."""
+    """Run ``compose`` on one image and its (N, 2) points; returns the new image and points.
+
+    Columns after x, y (e.g. each point's altitude) travel with their points unchanged.
+    """
     if compose is None:
         return image, points
     out = compose(image=image, keypoints=points)
     kept = np.asarray(out["keypoints"], dtype=np.float32)
+    columns = points.shape[1] if points.ndim == 2 else 2
     if kept.size == 0:
-        return out["image"], np.zeros((0, 2), dtype=np.float32)
-    return out["image"], np.ascontiguousarray(kept[:, :2])
+        return out["image"], np.zeros((0, columns), dtype=np.float32)
+    return out["image"], np.ascontiguousarray(kept[:, :columns])

@@ -13,6 +13,7 @@ def collate_samples(samples: Sequence[dict[str, Any] | None]) -> dict[str, Any]:
     """Stack network-ready samples (see :mod:`dotloc.data.pipeline`) into a batch dict.
 
     ``image`` (B, 3, H, W); ``points`` and ``orig_points`` lists of (N_i, 2) tensors;
+    ``point_altitude`` a list of (N_i,) tensors;
     ``altitude`` (B,) float32; ``sequence``, ``frame``, ``index`` (B,) long; ``orig_size``
     (B, 2) long (w, h); ``scale`` (B, 2) float32; ``stem``, ``sequence_name`` lists of str.
 
@@ -24,6 +25,7 @@ def collate_samples(samples: Sequence[dict[str, Any] | None]) -> dict[str, Any]:
         return {
             "image": torch.zeros(0, 3, 0, 0),
             "points": [],
+            "point_altitude": [],
             "orig_points": [],
             "altitude": torch.zeros(0),
             "sequence": torch.zeros(0, dtype=torch.long),
@@ -38,6 +40,7 @@ def collate_samples(samples: Sequence[dict[str, Any] | None]) -> dict[str, Any]:
         # default_collate stacks straight into shared memory inside a loader worker
         "image": default_collate([s["image"] for s in kept]),
         "points": [s["points"] for s in kept],
+        "point_altitude": [s["point_altitude"] for s in kept],
         "altitude": torch.tensor([s["altitude"] for s in kept], dtype=torch.float32),
         "sequence": torch.tensor([s["sequence"] for s in kept], dtype=torch.long),
         "frame": torch.tensor([s["frame"] for s in kept], dtype=torch.long),

@@ -105,6 +105,7 @@ class DotDataModule(LightningDataModule):
         synthetic: Mapping[str, Any] | None = None,
         eval_batch_size: int | None = None,
         drop_last: bool = True,
+        train_crop: Sequence[int] | None = None,
     ) -> None:
         super().__init__()
         if dataset not in DATASETS:
@@ -142,6 +143,7 @@ class DotDataModule(LightningDataModule):
         self.eval_batch_size = int(eval_batch_size or batch_size)
         self.num_workers = int(num_workers)
         self.augment_config = AugmentConfig.from_mapping(augment)
+        self.train_crop = _pair(train_crop, "train_crop") if train_crop else None
         self.mosaic_config = MosaicConfig.from_mapping(mosaic)
         self.fold = None if fold is None or fold == -1 else int(fold)
         self.train_every_nth = int(train_every_nth)
@@ -229,12 +231,13 @@ class DotDataModule(LightningDataModule):
         train = split == "train"
         if train and self.mosaic_config.p > 0:
             source = MosaicDataset(source, self.mosaic_config, self.on_error, issues)
+        size = self.train_crop if (train and self.train_crop) else self.image_size
         return DotDataset(
             source,
-            self.image_size,
+            size,
             self.pad_mode,
             normalizer,
-            build_augmentation(self.augment_config, self.image_size) if train else None,
+            build_augmentation(self.augment_config, size, random_crop=bool(self.train_crop)) if train else None,
             train=train,
             keep_orig_points=split in ("val", "test"),
             on_error=self.on_error,

@@ -64,6 +64,7 @@ def mosaic(
 
     Quadrants top-left, top-right, bottom-left, bottom-right take ``frames[0..3]`` in turn. A
     point is kept when its pixel lies in the crop (``x0 <= x <= x0 + crop_w - 1``, same in y).
+    Points may carry extra columns after x, y (e.g. the altitude of their frame); they are kept.
     """
     if len(frames) != 4:
         raise ValueError(f"a mosaic needs 4 frames, got {len(frames)}")
@@ -91,9 +92,21 @@ def mosaic(
             & (points[:, 1] >= y0)
             & (points[:, 1] <= y0 + crop_h - 1)
         )
-        shift = np.array([qx - x0, qy - y0], dtype=np.float32)
-        kept.append(points[inside] + shift)
-    return out, np.concatenate(kept).astype(np.float32).reshape(-1, 2)
+        moved = points[inside].astype(np.float32, copy=True)
+        moved[:, 0] += qx - x0
+        moved[:, 1] += qy - y0
+        kept.append(moved)
+    columns = max(2, *(p.shape[1] for _, p in frames))
+    return out, np.concatenate(kept).astype(np.float32).reshape(-1, columns)
+
+
+def with_altitude(sample: dict[str, Any]) -> np.ndarray:
+    """A raw sample's points as (N, 3) rows of x, y and the altitude each point was seen at."""
+    points = np.asarray(sample["points"], dtype=np.float32).reshape(-1, 2)
+    altitude = sample.get("point_altitude")
+    if altitude is None:
+        altitude = np.full(len(points), sample.get("altitude", math.nan), dtype=np.float32)
+    return np.concatenate([points, np.asarray(altitude, dtype=np.float32).reshape(-1, 1)], axis=1)
 
 
 class MosaicDataset(Dataset):
@@ -101,7 +114,8 @@ class MosaicDataset(Dataset):
     three others drawn at random (without replacement when the set is large enough).
 
     The mosaic keeps the replaced sample's identity (sequence, frame, stem, index) and size;
-    its altitude is nan, since its quadrants come from different frames. Randomness comes from
+    its altitude is nan, since its quadrants come from different frames, but every point keeps
+    its own frame's altitude in ``point_altitude``. Randomness comes from
     the process's torch seed (see :class:`~dotloc.data.seeding.ProcessRandom`), so Lightning's
     ``seed_everything(workers=True)`` makes it reproducible.
 
@@ -135,11 +149,14 @@ class MosaicDataset(Dataset):
         if not use_mosaic:
             return base
         others = self._partners(index, rng)
-        frames = [(base["image"], base["points"])] + [(s["image"], s["points"]) for s in others]
+        frames = [(s["image"], with_altitude(s)) for s in (base, *others)]
         order = rng.permutation(4)
         size = (base["image"].shape[1], base["image"].shape[0])
         image, points = mosaic([frames[i] for i in order], size, rng, self.config.split_range)
-        return {**base, "image": image, "points": points, "altitude": math.nan}
+        return {
+            **base, "image": image, "points": np.ascontiguousarray(points[:, :2]),
+            "point_altitude": np.ascontiguousarray(points[:, 2]), "altitude": math.nan,
+        }
 
     def _partners(self, index: int, rng: np.random.Generator) -> list[dict[str, Any]]:
         """Three other samples, distinct when the set has them; unreadable ones replaced (skip)."""

@@ -4,7 +4,8 @@ A transformed sample is a dict:
 
 - ``image``: float32 3 x H x W normalised (uint8 when normalisation is left to the device);
 - ``points``: (N, 2) float32 tensor in network-input pixels;
-- ``altitude`` float (nan if unknown or a mosaic), ``sequence`` (int id), ``sequence_name``,
+- ``point_altitude``: (N,) float32 tensor, the altitude of the frame each point comes from
+  (a mosaic mixes frames); ``altitude`` float (nan if unknown or a mosaic), ``sequence`` (int id), ``sequence_name``,
   ``frame``, ``index`` (position in the dataset), ``stem``, ``orig_size`` (w, h),
   ``scale`` (sx, sy): original pixels per network-input pixel;
 - ``orig_points``: (M, 2) float32 tensor of the ground truth in original frame pixels, untouched
@@ -21,6 +22,7 @@ import torch
 from torch.utils.data import Dataset
 
 from dotloc.data.augment import augment, seed_augmentation
+from dotloc.data.mosaic import with_altitude
 from dotloc.data.issues import IssueLog, warn
 from dotloc.data.network_input import Normalizer, fit_to_network, to_chw_uint8
 from dotloc.data.seeding import ProcessRandom
@@ -99,16 +101,18 @@ class DotDataset(Dataset):
 
     def transform(self, raw: dict[str, Any]) -> dict[str, Any]:
         """One raw sample -> one network-ready sample (augmented when training)."""
-        image, points = raw["image"], raw["points"]
+        image, points = raw["image"], with_altitude(raw)
         if self.train:
             image, points = augment(self.augmentation, image, points)
+        point_altitude = points[:, 2]
         image, points, fit_scale = fit_to_network(
-            image, points, self.image_size, self.pad_mode, raw.get("path", "image")
+            image, np.ascontiguousarray(points[:, :2]), self.image_size, self.pad_mode, raw.get("path", "image")
         )
         raw_sx, raw_sy = raw.get("scale", (1.0, 1.0))
         sample = {
             "image": self.normalizer(image) if self.normalizer is not None else to_chw_uint8(image),
             "points": torch.from_numpy(np.ascontiguousarray(points, dtype=np.float32)),
+            "point_altitude": torch.from_numpy(np.ascontiguousarray(point_altitude, dtype=np.float32)),
             "altitude": float(raw["altitude"]),
             "sequence": int(raw["sequence_id"]),
             "sequence_name": str(raw["sequence"]),

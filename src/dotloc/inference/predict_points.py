@@ -190,7 +190,9 @@ def predict_points(
                 batch, size=(size[1], size[0]), mode="bilinear", align_corners=False
             )
         with torch.inference_mode(), cast:
-            logits = main_logits(model(batch)).float()
+            output = model(batch)
+            logits = main_logits(output).float()
+        offsets = getattr(output, "offsets", None)  # a DotNet with an offset head
         points = extract_points(
             logits,
             factor,
@@ -199,6 +201,7 @@ def predict_points(
             readout=readout,
             offset=offset,
             refine=refine,
+            offsets=None if offsets is None else offsets.float(),
         )
         for (index, tile, crop), pts in zip(pending, points):
             pts = pts.detach().float().cpu()

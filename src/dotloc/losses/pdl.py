@@ -23,6 +23,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from dotloc.losses.focal import penalty_reduced_focal_loss
+from dotloc.losses.offset import offset_l1_loss
 from dotloc.matching import greedy_match, radius_pairs
 from dotloc.point_extraction import find_peaks
 
@@ -46,6 +47,10 @@ class PDLLoss(nn.Module):
         warmup: (start, epochs, final) of the extraction threshold schedule.
         kernel: peak max-pool window.
         point_offset: added to extracted coordinates (0 as in the authors' code).
+        offset_weight: weight of the offset head's L1 term (:mod:`dotloc.losses.offset`); 0 (the
+            paper) leaves it out.
+        subpixel: the targets are sub-pixel (:func:`dotloc.targets.gaussian_targets`), which
+            decides the cells the offset term looks at.
     """
 
     def __init__(
@@ -63,6 +68,8 @@ class PDLLoss(nn.Module):
         warmup: Sequence[float] = (0.1, 25.0, 0.2),
         kernel: int = 3,
         point_offset: float = 0.0,
+        offset_weight: float = 0.0,
+        subpixel: bool = False,
     ) -> None:
         super().__init__()
         self.factor = factor
@@ -74,6 +81,8 @@ class PDLLoss(nn.Module):
         self.warmup = tuple(float(v) for v in warmup)
         self.kernel = kernel
         self.point_offset = point_offset
+        self.offset_weight = float(offset_weight)
+        self.subpixel = bool(subpixel)
 
     def match_radius(self) -> float:
         """Distance below which a prediction can match: s >= match_score <=> d <= radius."""
@@ -131,4 +140,13 @@ class PDLLoss(nn.Module):
             aux = penalty_reduced_focal_loss(out, target, self.alpha, self.beta)
             total = total + weight * self.aux_neg_weight * aux
             parts[f"aux{k}"] = aux.detach()
+        offsets = getattr(outputs, "offsets", None)
+        if self.offset_weight > 0:
+            if offsets is None:
+                from dotloc.errors import ConfigError
+
+                raise ConfigError("loss.offset_weight > 0 needs a network with an offset head (model.offset_head=true).")
+            off = offset_l1_loss(offsets, gt_points, self.factor, self.subpixel)
+            total = total + self.offset_weight * off
+            parts["offset"] = off.detach()
         return {"loss": total, **parts}

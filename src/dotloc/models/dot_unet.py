@@ -20,6 +20,13 @@ DECODER_CHANNELS = (256, 128, 64, 32, 16)
 READOUTS = ("sigmoid", "mse")
 
 
+class HeadOutputs(list):
+    """The deep-supervision logit masks (a list, finest first) and, when the network has an
+    offset head, ``offsets``: (B, 2, h, w) sub-cell offsets (column, row) in cells."""
+
+    offsets: torch.Tensor | None = None
+
+
 class DotNet(nn.Module):
     """UNet on an SMP/timm encoder behind a resolution-reducing stem, with deep supervision.
 
@@ -45,6 +52,7 @@ class DotNet(nn.Module):
         decoder_attention: str | None = None,
         readout: str = "sigmoid",
         stem_options: dict[str, Any] | None = None,
+        offset_head: bool = False,
     ) -> None:
         super().__init__()
         if stem not in STEMS:
@@ -68,6 +76,7 @@ class DotNet(nn.Module):
             decoder_attention=decoder_attention,
             readout=readout,
             stem_options=dict(stem_options or {}),
+            offset_head=bool(offset_head),
         )
         self.factor = int(factor)
         self.readout = readout
@@ -79,6 +88,8 @@ class DotNet(nn.Module):
         self.segmentation_head = nn.ModuleList(
             SegmentationHead(c, classes, kernel_size=3) for c in finest_first
         )
+        # Beyond the paper: a CenterNet-style head regressing each cell's sub-cell offset.
+        self.offset_head = SegmentationHead(decoder_channels[-1], 2, kernel_size=3) if offset_head else None
         self.register_buffer("mean", torch.zeros(in_channels), persistent=False)
         self.register_buffer("std", torch.ones(in_channels), persistent=False)
 
@@ -120,7 +131,7 @@ class DotNet(nn.Module):
             levels.append(x)
         return levels
 
-    def forward(self, x: torch.Tensor) -> list[torch.Tensor]:
+    def forward(self, x: torch.Tensor) -> HeadOutputs:
         h, w = x.shape[-2:]
         m = self.multiple
         pad_h, pad_w = (-h) % m, (-w) % m
@@ -128,15 +139,16 @@ class DotNet(nn.Module):
             x = F.pad(x, (0, pad_w, 0, pad_h))
         mask_hw = ((h + pad_h) // self.factor, (w + pad_w) // self.factor)
         levels = self.decoder_levels(self.encoder(self.pre(x)))
-        outputs = []
-        for head, level in zip(self.segmentation_head, levels[::-1]):
-            y = head(level)
+        out_h, out_w = self.mask_size(h, w)
+
+        def to_mask(y: torch.Tensor) -> torch.Tensor:
             if y.shape[-2:] != mask_hw:
                 y = F.interpolate(y, size=mask_hw, mode="bilinear", align_corners=True)
-            outputs.append(y)
-        out_h, out_w = self.mask_size(h, w)
-        if (out_h, out_w) != mask_hw:
-            outputs = [y[..., :out_h, :out_w] for y in outputs]
+            return y[..., :out_h, :out_w] if (out_h, out_w) != mask_hw else y
+
+        outputs = HeadOutputs(to_mask(head(level)) for head, level in zip(self.segmentation_head, levels[::-1]))
+        if self.offset_head is not None:
+            outputs.offsets = torch.tanh(to_mask(self.offset_head(levels[-1]))) * 0.5
         return outputs
 
 

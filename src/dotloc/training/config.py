@@ -74,7 +74,10 @@ def resolve_train_config(cfg: DictConfig) -> DictConfig:
     factor, mask_size = resolve_factor(
         list(cfg.data.image_size), list(cfg.data.get("mask_size") or []) or None, cfg.model.get("factor"), stem
     )
+    offset_weight = float(cfg.loss.get("offset_weight", 0.0) or 0.0)
     with open_dict(cfg):
+        if offset_weight > 0:
+            cfg.model.offset_head = True  # the offset term needs the head
         cfg.model.stem = stem
         cfg.model.factor = factor
         cfg.data.mask_size = mask_size

@@ -43,9 +43,9 @@ class PredictionSamples(Callback):
         if trainer.current_epoch % self.every or self.n_images <= 0:
             return
         with torch.no_grad():
-            main = pl_module.network(batch["image"][: self.n_images])[0]
+            outputs = pl_module.network(batch["image"][: self.n_images])
         net = pl_module.network
-        preds = pl_module.predictions({k: v[: self.n_images] for k, v in batch.items() if k in ("scale", "orig_size")}, main)
+        preds = pl_module.predictions({k: v[: self.n_images] for k, v in batch.items() if k in ("scale", "orig_size")}, outputs)
         images = []
         for b, pred in enumerate(preds):
             image = denormalize(batch["image"][b], net.mean, net.std)

@@ -13,7 +13,7 @@ from dotloc.evaluation.metric import LocalizationMetrics
 from dotloc.losses import READOUT, build_loss
 from dotloc.models import build_model
 from dotloc.point_extraction import extract_points
-from dotloc.targets import gaussian_targets
+from dotloc.targets import gaussian_targets, point_sigmas
 from dotloc.training.optim import build_optimizer, cosine_per_epoch
 
 NONFINITE = ("raise", "skip")
@@ -34,6 +34,9 @@ class DotModule(L.LightningModule):
         normalization: ``mean`` and ``std`` of the training data (stored with the model).
         image_size, mask_size: network input and mask size, (w, h).
         nonfinite: ``raise`` (stop, naming the batch's images) or ``skip`` (skip the batch and count).
+        targets: Gaussian target options: ``sigma`` and ``radius`` (0.5, 1: the paper),
+            ``subpixel``, ``sigma_mode`` (``fixed``, ``altitude``, ``density``) and the options
+            of :func:`dotloc.targets.point_sigmas`.
     """
 
     def __init__(
@@ -48,6 +51,7 @@ class DotModule(L.LightningModule):
         image_size: list[int],
         mask_size: list[int],
         nonfinite: str = "raise",
+        targets: dict[str, Any] | None = None,
     ) -> None:
         super().__init__()
         if nonfinite not in NONFINITE:
@@ -59,6 +63,10 @@ class DotModule(L.LightningModule):
         model.setdefault("readout", READOUT.get(loss_name, "sigmoid"))
         self.network = build_model(encoder_weights=weights, **model)
         self.network.set_normalization(normalization["mean"], normalization["std"])
+        targets = dict(targets or {})
+        self.target_options = targets
+        if loss_name == "pdl":
+            loss.setdefault("subpixel", bool(targets.get("subpixel", False)))
         self.loss_fn = build_loss(loss_name, factor=self.network.factor, **loss)
         # Stored so a checkpoint rebuilds the network without downloading weights again.
         self.save_hyperparameters(
@@ -74,6 +82,7 @@ class DotModule(L.LightningModule):
                 "image_size": list(image_size),
                 "mask_size": list(mask_size),
                 "nonfinite": nonfinite,
+                "targets": targets,
             }
         )
         self.image_size = tuple(int(v) for v in image_size)
@@ -91,12 +100,21 @@ class DotModule(L.LightningModule):
 
     def targets(self, batch: dict[str, Any], outputs: list[torch.Tensor]) -> torch.Tensor:
         """Gaussian target masks for the batch at the outputs' mask size."""
-        height, width = batch["image"].shape[-2:]
         mask_h, mask_w = outputs[0].shape[-2:]
         f = self.network.factor
+        opts = dict(self.target_options)
+        sigma, radius = float(opts.pop("sigma", 0.5)), int(opts.pop("radius", 1))
+        subpixel = bool(opts.pop("subpixel", False))
+        mode = opts.pop("sigma_mode", "fixed")
+        sigmas: Any = sigma
+        if mode != "fixed":
+            altitudes = batch.get("point_altitude") or batch.get("altitude")
+            sigmas = point_sigmas(batch["points"], mode, sigma, f, altitudes, **opts)
+            largest = max((float(s.max()) for s in sigmas if s.numel()), default=sigma)
+            radius = max(radius, math.ceil(2 * largest))
         return gaussian_targets(
             batch["points"], image_size=(mask_w * f, mask_h * f), mask_size=(mask_w, mask_h),
-            device=outputs[0].device,
+            sigma=sigmas, radius=radius, device=outputs[0].device, subpixel=subpixel,
         )
 
     def compute_loss(self, batch: dict[str, Any]) -> tuple[dict[str, torch.Tensor], list[torch.Tensor]]:
@@ -105,10 +123,12 @@ class DotModule(L.LightningModule):
         losses = self.loss_fn(outputs, target, batch["points"], epoch=self.current_epoch)
         return losses, outputs
 
-    def predictions(self, batch: dict[str, Any], main: torch.Tensor) -> list[torch.Tensor]:
+    def predictions(self, batch: dict[str, Any], outputs: list[torch.Tensor]) -> list[torch.Tensor]:
         """Points (x, y, conf) per image in original frame pixels; points in the padding dropped."""
+        main = outputs[0]
         points = extract_points(
-            main, factor=self.network.factor, readout=self.network.readout, **self.extraction
+            main, factor=self.network.factor, readout=self.network.readout,
+            offsets=getattr(outputs, "offsets", None), **self.extraction,
         )
         scale = batch["scale"].to(main.device, torch.float32)
         sizes = batch["orig_size"].to(main.device)
@@ -155,7 +175,7 @@ class DotModule(L.LightningModule):
             return
         losses, outputs = self.compute_loss(batch)
         self.log(f"{stage}/loss", losses["loss"], on_epoch=True, sync_dist=True, batch_size=batch["image"].shape[0])
-        preds = self.predictions(batch, outputs[0])
+        preds = self.predictions(batch, outputs)
         metrics.update(preds, batch["orig_points"], batch["sequence"], batch["frame"], batch["index"])
 
     def validation_step(self, batch: dict[str, Any], batch_idx: int) -> None:

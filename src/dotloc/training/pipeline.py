@@ -147,6 +147,7 @@ def build_module(cfg: DictConfig, datamodule) -> DotModule:
         image_size=list(cfg.data.image_size),
         mask_size=list(cfg.data.mask_size),
         nonfinite=cfg.nonfinite,
+        targets=container(cfg.targets),
     )
 
 

@@ -1,0 +1,86 @@
+# python src/predict.py ckpt=PATH input=PATH [key=value ...]
+# input: an image, a folder of images (searched recursively), a glob ('frames/*.jpg', quoted)
+# or a video (.mp4 .mov .avi .mkv). Points are in original image pixels whatever the size.
+defaults:
+  - _self_
+  - paths: default
+  - hydra: default
+
+task_name: predict
+
+# The detector: exactly one of
+ckpt: null              # a dotloc checkpoint (from training or src/convert.py)
+onnx: null              # an .onnx file from src/export.py (run by onnxruntime)
+baseline: null          # blob: the training-free difference-of-Gaussians baseline
+blob:                   # options of baseline=blob (dotloc.baselines.BlobDetector)
+  sigma: 2.0            # blob scale in pixels (about a head's radius)
+  threshold: 0.02       # minimum DoG response (grey levels / 255)
+  polarity: dark        # dark (hair seen from above) or bright
+
+input: ???
+out: null               # output folder; null: this run's Hydra directory (logs/predict/runs/...)
+
+# Inference strategy (the rows of the paper's Table 3)
+strategy: full          # full (the whole frame through the model's stem) or sliding_window
+tiles: [4, 4]           # sliding_window grid (columns, rows): 4x4 for 4K, 2x2 for Full HD
+overlap: 0              # sliding_window overlap: pixels (>= 1) or a fraction of a tile (< 1)
+threshold: null         # peak score; null: the checkpoint's extraction threshold, else 0.2
+kernel: null            # peak max-pool window; null: the checkpoint's, else 3
+offset: null            # 0 or "center"; null: the checkpoint's, else 0
+refine: null            # null, quadratic or softargmax; null: the checkpoint's, else none
+input_size: null        # [width, height] every model input is resized to; null: as is
+batch_size: 4           # model inputs (images, frames or tiles) per forward pass
+workers: 2              # threads decoding images ahead of the model (0: none)
+device: auto            # auto (cuda if available, else cpu), cpu, cuda, cuda:1
+half: null              # fp16 autocast; null: on for a checkpoint on CUDA
+progress: true          # tqdm progress bar (stderr) over images or video frames
+skip_unreadable: false  # skip (and list) unreadable images instead of stopping
+
+# Per-image files into <out>/ (counts.csv is always written)
+outputs:
+  csv: true             # points.csv: image, x, y, confidence
+  json: true            # points.json: {image: {count, points: [[x, y, confidence], ...]}}
+  loc_txt: true         # loc/<stem>_loc.txt, the evaluation toolkit's prediction files
+  overlays: true        # overlays/<stem>.jpg: red dots and the count (images only)
+
+# Video input (dotloc.video.VideoCounter)
+video:
+  counter: tracks       # tracks (unique tracks per direction), paper (the paper's rule) or none
+  line_y: null          # threshold line's pixel row; null: the frame centre
+  every: 1              # process every n-th frame
+  max_frames: null      # stop after this many processed frames
+  fps: null             # null: the video file's frame rate (30 if it does not store one)
+  write_video: true     # annotated.mp4: dots, line, tracks, running count, mini-map
+  paper_radius: 20.0    # counter=paper: nearest-neighbour pairing radius in pixels
+  tracker:              # counter=tracks: dotloc.video.Tracker
+    max_distance: 20.0  # association gate in pixels
+    max_missed: 3       # frames a track may go undetected
+    min_hits: 2         # detections before a track is confirmed (and counted)
+    motion: constant_velocity   # or static
+    compensate: phase_correlation   # camera-motion compensation: phase_correlation, optical_flow or null
+  # Ground mapping: needs a camera and either a telemetry file or a fixed pose altitude.
+  camera:               # dotloc.video.camera_from_config: the first of calibration_file,
+    preset: dji_mini_2  # fx/fy (+cx, cy, width, height), a field of view, or a preset
+    calibration_file: null   # JSON / YAML / OpenCV FileStorage (camera_matrix, dist_coeffs, size)
+    width: null         # the size the intrinsics are for (preset default 3840 x 2160); they
+    height: null        # are scaled to the video's frames of the same aspect
+    fx: null
+    fy: null
+    cx: null
+    cy: null
+    hfov_deg: null
+    vfov_deg: null
+    dfov_deg: null
+    dist: null          # OpenCV distortion (k1, k2, p1, p2, k3)
+  telemetry: null       # a telemetry CSV or DJI .SRT file (altitude, pitch, yaw, position per frame)
+  pose:                 # a fixed pose when there is no telemetry; also the pitch / yaw for
+    altitude_m: null    #   telemetry files without them. altitude_m null: no fixed pose
+    pitch_deg: -90.0    # gimbal pitch: -90 looks straight down
+    yaw_deg: 0.0        # camera heading, degrees clockwise from north
+    lat: null           # drone position (WGS84) for latitude / longitude outputs
+    lon: null
+  target_height_m: 0.0  # map onto a plane this high above the ground (1.7 for heads)
+  minimap_size: 0.3     # mini-map side as a fraction of the frame's shorter side
+  heatmap_cell_m: 1.0   # density.png cell size in metres
+  heatmap_sigma_m: 2.0  # density.png smoothing in metres
+  loc_txt: false        # counter=none: also loc/<video>_<frame>_loc.txt per frame

@@ -1,0 +1,50 @@
+"""The sweep definitions compose: ablation rows, launchers, the W&B sweep file."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+import yaml
+from hydra import compose, initialize_config_dir
+
+from dotloc.training.config import resolve_train_config
+
+from .conftest import CONF, ROOT, compose_train
+
+
+@pytest.mark.parametrize(("row", "loss", "stem"), [("mse", "mse", "interpolate"), ("pdl", "pdl", "interpolate"), ("pdl_pd", "pdl", "pd")])
+def test_ablation_rows(tmp_path, row, loss, stem) -> None:
+    cfg = resolve_train_config(compose_train(["experiment=upcount_paper", f"ablation={row}"], tmp_path))
+    assert cfg.loss.name == loss and cfg.model.stem == stem
+
+
+def test_sliding_window_row_trains_on_native_tiles(tmp_path) -> None:
+    cfg = resolve_train_config(compose_train(["experiment=quickstart", "ablation=sliding_window", "data.train_crop=[128,72]"], tmp_path))
+    assert cfg.model.stem == "none" and cfg.model.factor == 1 and list(cfg.data.mask_size) == [512, 288]
+
+
+@pytest.mark.parametrize("launcher", ["local_parallel", "slurm"])
+def test_launcher_configs_compose(launcher: str) -> None:
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose("train", overrides=[f"hydra/launcher={launcher}"], return_hydra_config=True)
+    target = cfg.hydra.launcher._target_
+    assert ("Joblib" in target) if launcher == "local_parallel" else ("Slurm" in target)
+
+
+def test_sweep_scripts_use_existing_choices(tmp_path) -> None:
+    """Every 'group=a,b' choice named in the sweep scripts is a config that composes."""
+    for script in sorted((ROOT / "sweeps").glob("*.sh")):
+        text = script.read_text()
+        for group, values in re.findall(r"\b(encoder|ablation|loss|data|test_data|experiment)=([\w,]+)", text):
+            for value in values.split(","):
+                assert (CONF / group / f"{value}.yaml").is_file(), f"{script.name}: {group}={value}"
+
+
+def test_wandb_sweep_parameters_are_config_choices() -> None:
+    sweep = yaml.safe_load((ROOT / "sweeps" / "wandb_sweep.yaml").read_text())
+    assert sweep["program"] == "src/train.py"
+    for value in sweep["parameters"]["encoder"]["values"]:
+        assert (CONF / "encoder" / f"{value}.yaml").is_file()
+    assert sweep["parameters"]["pd"]["values"] == [False, True]
