@@ -1,0 +1,238 @@
+"""``src/predict.py``'s task: from its config (``conf/predict.yaml``) to files and a summary.
+
+:func:`run_predict` resolves the input (an image, a folder, a glob or a video), builds the
+detector (a checkpoint, an ONNX file or the blob baseline), runs
+:func:`~dotloc.inference.runner.predict_images` or
+:func:`~dotloc.inference.runner.predict_video`, writes ``summary.json`` into the output folder
+and returns the summary. Bad input or options raise :class:`~dotloc.errors.DotlocError`
+subclasses naming the path or option, which the script turns into a message and exit status 2.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
+
+from dotloc.errors import ConfigError
+from dotloc.inference.detectors import Detector, build_detector
+from dotloc.inference.runner import predict_images, predict_video
+from dotloc.inference.sources import InputSource, resolve_input
+
+log = logging.getLogger("dotloc.predict")
+
+
+def _plain(node: Any) -> Any:
+    if OmegaConf.is_config(node):
+        return OmegaConf.to_container(node, resolve=True)
+    return node
+
+
+def output_dir(cfg: DictConfig) -> Path:
+    """``cfg.out``, else the Hydra run directory (``paths.output_dir``)."""
+    if cfg.get("out"):
+        return Path(str(cfg.out)).expanduser()
+    try:
+        return Path(str(cfg.paths.output_dir))
+    except OmegaConfBaseException as err:  # outside a Hydra run ${hydra:...} does not resolve
+        raise ConfigError("out is required outside a Hydra run: give out=FOLDER.") from err
+
+
+def video_options(video: Mapping[str, Any]) -> dict[str, Any]:
+    """``{"options": keyword arguments of predict_video, "notes": [...]}`` from ``video``.
+
+    ``video`` is the config's ``video`` node as a mapping. Builds the :class:`~dotloc.video.tracking.Tracker`, and, when there is a pose source (a
+    ``telemetry`` file or ``pose.altitude_m``), the camera (``camera_from_config``), the
+    :class:`~dotloc.video.telemetry.Telemetry` or the fixed
+    :class:`~dotloc.video.ground_mapping.CameraPose`.
+    """
+    from dotloc.video.camera import camera_from_config
+    from dotloc.video.ground_mapping import CameraPose
+    from dotloc.video.telemetry import read_telemetry
+    from dotloc.video.tracking import Tracker
+
+    video = dict(video)
+    pose_cfg = dict(video.get("pose") or {})
+    known_pose = {"altitude_m", "pitch_deg", "yaw_deg", "lat", "lon"}
+    if set(pose_cfg) - known_pose:
+        raise ConfigError(
+            f"Unknown video.pose key(s) {sorted(set(pose_cfg) - known_pose)}; "
+            f"known: {sorted(known_pose)}."
+        )
+    pitch = float(pose_cfg.get("pitch_deg", -90.0))
+    yaw = float(pose_cfg.get("yaw_deg", 0.0))
+    telemetry = pose = camera = None
+    notes = []
+    if video.get("telemetry"):
+        telemetry = read_telemetry(Path(str(video["telemetry"])).expanduser(), pitch, yaw)
+        if pose_cfg.get("altitude_m") is not None:
+            notes.append("video.pose.altitude_m ignored: the telemetry file gives the altitude")
+    elif pose_cfg.get("altitude_m") is not None:
+        lat, lon = pose_cfg.get("lat"), pose_cfg.get("lon")
+        if (lat is None) != (lon is None):
+            raise ConfigError("video.pose needs both lat and lon, or neither.")
+        pose = CameraPose(
+            float(pose_cfg["altitude_m"]),
+            pitch,
+            yaw,
+            math.nan if lat is None else float(lat),
+            math.nan if lon is None else float(lon),
+        )
+    if telemetry is not None or pose is not None:
+        camera = camera_from_config(video.get("camera") or {})
+    counter = video.get("counter", "tracks")
+    tracker = None
+    if counter == "tracks":
+        tracker_cfg = dict(video.get("tracker") or {})
+        try:
+            tracker = Tracker(**tracker_cfg)
+        except TypeError as err:
+            raise ConfigError(f"video.tracker: {err}; see conf/predict.yaml.") from None
+    options = {
+        "counter": counter,
+        "line_y": video.get("line_y"),
+        "every": video.get("every", 1),
+        "max_frames": video.get("max_frames"),
+        "write_video": bool(video.get("write_video", True)),
+        "tracker": tracker,
+        "paper_radius": float(video.get("paper_radius", 20.0)),
+        "camera": camera,
+        "telemetry": telemetry,
+        "pose": pose,
+        "fps": video.get("fps"),
+        "target_height_m": float(video.get("target_height_m", 0.0)),
+        "minimap_size": float(video.get("minimap_size", 0.3)),
+        "heatmap_cell_m": float(video.get("heatmap_cell_m", 1.0)),
+        "heatmap_sigma_m": float(video.get("heatmap_sigma_m", 2.0)),
+        "loc_txt": bool(video.get("loc_txt", False)),
+    }
+    return {"options": options, "notes": notes}
+
+
+def _paths(outputs: Mapping[str, Path]) -> dict[str, str]:
+    return {k: str(v) for k, v in outputs.items()}
+
+
+def run_predict(cfg: DictConfig | Mapping[str, Any], detector: Detector | None = None) -> dict:
+    """Run ``src/predict.py`` with ``cfg``; returns the summary also written to summary.json.
+
+    ``detector`` replaces the one the config describes (``ckpt`` / ``onnx`` / ``baseline``),
+    e.g. an oracle in tests.
+    """
+    if not isinstance(cfg, DictConfig):
+        cfg = OmegaConf.create(dict(cfg))
+    if OmegaConf.is_missing(cfg, "input") or cfg.get("input") in (None, ""):
+        raise ConfigError(
+            "input is required: python src/predict.py ckpt=model.ckpt input=PATH (an image, a "
+            "folder, a glob such as 'frames/*.jpg', or a video)."
+        )
+    source: InputSource = resolve_input(str(cfg.input))
+    out = output_dir(cfg)
+    info: dict[str, Any]
+    if detector is None:
+        detector, info = build_detector(
+            ckpt=cfg.get("ckpt"),
+            onnx=cfg.get("onnx"),
+            baseline=cfg.get("baseline"),
+            blob=_plain(cfg.get("blob")),
+            device=str(cfg.get("device", "auto")),
+            strategy=str(cfg.get("strategy", "full")),
+            tiles=_plain(cfg.get("tiles", [4, 4])),
+            overlap=cfg.get("overlap", 0),
+            threshold=cfg.get("threshold"),
+            kernel=cfg.get("kernel"),
+            offset=cfg.get("offset"),
+            refine=cfg.get("refine"),
+            input_size=_plain(cfg.get("input_size")),
+            batch_size=cfg.get("batch_size", 4),
+            half=cfg.get("half"),
+        )
+    else:
+        info = {"kind": "custom", "detector": type(detector).__name__}
+    outputs = dict(_plain(cfg.get("outputs")) or {})
+    progress = bool(cfg.get("progress", True))
+    batch_size = cfg.get("batch_size", 4)
+    summary: dict[str, Any] = {"input": source.source, "kind": source.kind, "detector": info}
+    if source.kind == "images":
+        result = predict_images(
+            detector,
+            source,
+            out,
+            batch_size=batch_size,
+            workers=int(cfg.get("workers", 2)),
+            csv_points=bool(outputs.get("csv", True)),
+            json_points=bool(outputs.get("json", True)),
+            loc_txt=bool(outputs.get("loc_txt", True)),
+            overlays=bool(outputs.get("overlays", True)),
+            skip_unreadable=bool(cfg.get("skip_unreadable", False)),
+            progress=progress,
+        )
+        counts = list(result.counts.values())
+        summary.update(
+            {
+                "n_images": result.n_images,
+                "n_points": result.n_points,
+                "mean_count": (sum(counts) / len(counts)) if counts else 0.0,
+                "max_count": max(counts, default=0),
+                "skipped": result.skipped,
+                "seconds": round(result.seconds, 3),
+                "outputs": _paths(result.outputs),
+            }
+        )
+        log.info(
+            "%d image(s), %d point(s), mean count %.1f; files in %s",
+            result.n_images,
+            result.n_points,
+            summary["mean_count"],
+            out,
+        )
+    else:
+        built = video_options(_plain(cfg.get("video")) or {})
+        result = predict_video(
+            detector,
+            source.files[0],
+            out,
+            batch_size=batch_size,
+            csv_points=bool(outputs.get("csv", True)),
+            json_points=bool(outputs.get("json", True)),
+            progress=progress,
+            **built["options"],
+        )
+        per_frame = list(result.frame_counts.values())
+        summary.update(
+            {
+                "counter": built["options"]["counter"],
+                "counts": result.counts,
+                "total_crossings": None if result.counts is None else sum(result.counts.values()),
+                "n_frames": result.n_frames,
+                "every": result.every,
+                "fps": result.fps,
+                "line_y": result.line_y,
+                "mapped": built["options"]["camera"] is not None,
+                "mean_count": sum(per_frame) / len(per_frame),
+                "max_count": max(per_frame),
+                "seconds": round(result.seconds, 3),
+                "notes": built["notes"] + result.notes,
+                "outputs": _paths(result.outputs),
+            }
+        )
+        if result.counts is not None:
+            log.info(
+                "%s: %d frame(s); crossings %s; files in %s",
+                source.files[0].name,
+                result.n_frames,
+                ", ".join(f"{k} {v}" for k, v in result.counts.items()),
+                out,
+            )
+        for note in summary["notes"]:
+            log.info("note: %s", note)
+    out.mkdir(parents=True, exist_ok=True)
+    summary["outputs"]["summary_json"] = str(out / "summary.json")
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
+    return summary

@@ -1,0 +1,45 @@
+"""Locate people in images or a drone video with a trained model (or the blob baseline).
+
+    python src/predict.py ckpt=model.ckpt input=photo.jpg
+    python src/predict.py ckpt=model.ckpt input=frames/ out=predictions/
+    python src/predict.py ckpt=model.ckpt input='frames/*.jpg' strategy=sliding_window tiles=[4,4]
+    python src/predict.py onnx=model.onnx input=frames/ input_size=[640,384]
+    python src/predict.py baseline=blob blob.sigma=2.5 input=frames/
+    python src/predict.py ckpt=model.ckpt input=flight.mp4 video.telemetry=flight.SRT
+    python src/predict.py ckpt=model.ckpt input=flight.mp4 video.counter=paper video.every=2
+
+Images give points.csv, points.json, counts.csv, loc/<stem>_loc.txt (the evaluation toolkit's
+format) and overlays/<stem>.jpg; a video gives annotated.mp4, positions / crossings as CSV and
+GeoJSON, density.png and the line-crossing counts per direction. Points are in original image
+pixels. Everything goes into ``out`` (default: logs/predict/runs/<date>_<time>) with a
+summary.json; see conf/predict.yaml for every option.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import hydra
+from omegaconf import DictConfig
+
+from dotloc.cli import run_task
+
+
+@hydra.main(version_base="1.3", config_path="../conf", config_name="predict")
+def main(cfg: DictConfig) -> None:
+    """Entry point."""
+    from dotloc.inference.predict_task import run_predict
+
+    summary = run_task(lambda: run_predict(cfg))
+    brief = {
+        k: summary[k]
+        for k in ("input", "n_images", "n_points", "n_frames", "counter", "counts", "mean_count")
+        if k in summary
+    }
+    print(json.dumps(brief))
+    print(f"outputs in {Path(summary['outputs']['summary_json']).parent}")
+
+
+if __name__ == "__main__":
+    main()
