@@ -38,6 +38,7 @@ from dotloc.evaluation.ground_truth import SplitLabels, count_outside, split_gro
 from dotloc.evaluation.lap import MODES
 from dotloc.evaluation.prediction_files import MISSING_POLICIES, load_frames
 from dotloc.evaluation.results import EvaluationResult, score_frames
+from dotloc.inference.options import extraction_options, resolve_device
 
 log = logging.getLogger(__name__)
 
@@ -83,45 +84,6 @@ def split_loader(datamodule: Any, split: str) -> Any:
     datamodule.prepare_data()
     datamodule.setup("test" if split == "test" else "validate")
     return datamodule.test_dataloader() if split == "test" else datamodule.val_dataloader()
-
-
-def resolve_device(device: str | torch.device = "auto") -> torch.device:
-    """``auto``: CUDA when available, else CPU; ``cuda`` without a GPU is a ConfigError."""
-    name = str(device)
-    if name == "auto":
-        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    if name.startswith("cuda") and not torch.cuda.is_available():
-        raise ConfigError(f"device={name}: no CUDA device is available; use device=cpu or auto.")
-    try:
-        return torch.device(name)
-    except RuntimeError:
-        raise ConfigError(f"device={name!r}: use auto, cpu, cuda or cuda:<index>.") from None
-
-
-def extraction_options(
-    hparams: Mapping[str, Any] | None,
-    threshold: float | None = None,
-    kernel: int | None = None,
-    offset: float | str | None = None,
-    refine: str | None = None,
-) -> dict[str, Any]:
-    """Point-extraction options: the given ones, else the checkpoint's ``extraction`` (training),
-    else the authors' ``obj_threshold`` (converted checkpoints), else 0.2 / 3 / 0 / none.
-    ``refine="none"`` forces no refinement."""
-    hparams = dict(hparams or {})
-    saved = dict(hparams.get("extraction") or {})
-    official = dict(hparams.get("official") or {})
-    if threshold is None:
-        threshold = saved.get("threshold", official.get("obj_threshold", 0.2))
-    options = {
-        "threshold": float(threshold),
-        "kernel": int(kernel if kernel is not None else saved.get("kernel", 3)),
-        "offset": offset if offset is not None else saved.get("offset", 0.0),
-        "refine": refine if refine is not None else saved.get("refine"),
-    }
-    if options["refine"] in ("none", "None", ""):
-        options["refine"] = None
-    return options
 
 
 def _tiles(tiles: Any) -> int | list[int]:

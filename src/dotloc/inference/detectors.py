@@ -25,6 +25,7 @@ import numpy as np
 import torch
 
 from dotloc.errors import ConfigError
+from dotloc.inference.options import extraction_options, resolve_device
 
 DEFAULT_THRESHOLD = 0.2
 BASELINES = ("blob",)
@@ -34,26 +35,6 @@ class Detector(Protocol):
     """``detector(images)``: per RGB uint8 frame, an (N, 3) array of x, y, confidence."""
 
     def __call__(self, images: Sequence[np.ndarray]) -> list[np.ndarray]: ...
-
-
-def resolve_device(device: str | torch.device = "auto") -> torch.device:
-    """``"auto"``: CUDA when available, else CPU; otherwise the named device, checked."""
-    if isinstance(device, torch.device):
-        return device
-    name = str(device).strip().lower()
-    if name == "auto":
-        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    try:
-        resolved = torch.device(name)
-    except RuntimeError:
-        raise ConfigError(
-            f"device={device!r} is not a device; use auto, cpu, cuda or cuda:N."
-        ) from None
-    if resolved.type == "cuda" and not torch.cuda.is_available():
-        raise ConfigError(f"device={device!r}: CUDA is not available here; use device=auto or cpu.")
-    if resolved.type == "mps" and not torch.backends.mps.is_available():
-        raise ConfigError(f"device={device!r}: MPS is not available here; use device=auto or cpu.")
-    return resolved
 
 
 class ModelDetector:
@@ -167,13 +148,12 @@ def build_detector(
         return _blob_detector(baseline, blob or {}, strategy)
 
     resolved = resolve_device(device)
-    extraction: dict[str, Any] = {}
+    hparams: dict[str, Any] = {}
     if ckpt:
         from dotloc.checkpoint import load_model
 
         model, hparams = load_model(Path(ckpt).expanduser())
         model = model.to(resolved).eval()
-        extraction = dict(hparams.get("extraction") or {})
         info: dict[str, Any] = {"kind": "checkpoint", "path": str(ckpt), "model": model.config}
     else:
         model = _onnx_model(Path(onnx).expanduser(), resolved)
@@ -190,14 +170,7 @@ def build_detector(
             # a graph of fixed size runs only at that size: resize every input to it
             input_size = (graph_w, graph_h)
             info["input_size_from"] = "the ONNX graph's fixed input size"
-    options = {
-        "threshold": threshold if threshold is not None else extraction.get("threshold"),
-        "kernel": kernel if kernel is not None else extraction.get("kernel"),
-        "offset": offset if offset is not None else extraction.get("offset"),
-        "refine": refine if refine is not None else extraction.get("refine"),
-    }
-    defaults = {"threshold": DEFAULT_THRESHOLD, "kernel": 3, "offset": 0.0, "refine": None}
-    options = {k: (v if v is not None else defaults[k]) for k, v in options.items()}
+    options = extraction_options(hparams, threshold, kernel, offset, refine)
     detector = ModelDetector(
         model,
         strategy=strategy,
