@@ -291,3 +291,19 @@ def test_workers_do_not_hang_after_parallel_opencv_in_the_main_process(tmp_path)
     result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr[-2000:]
     assert result.stdout.strip().endswith("3")
+
+
+def test_evaluation_ground_truth_is_the_label_file_as_written(tmp_path) -> None:
+    """Training targets use points clipped to the frame; metrics use the labels as written,
+    as the evaluation toolkit does (UP-COUNT has points a pixel or two outside the frame)."""
+    from dotloc.data import DotDataModule
+    from tests.data.trees import write_upcount
+
+    pts = [[[-1.5, 10.0], [64.8, 20.0], [30.0, 30.0]]]
+    root = write_upcount(tmp_path / "up", {"test": {"0001": pts}}, size=(64, 48))
+    dm = DotDataModule("upcount", root, image_size=[64, 64], mask_size=[16, 16], frame_size=[64, 48],
+                       num_workers=0, batch_size=1)
+    dm.setup("test")
+    batch = next(iter(dm.test_dataloader()))
+    assert batch["orig_points"][0].tolist() == [[-1.5, 10.0], [64.8, 20.0], [30.0, 30.0]]
+    assert batch["points"][0].tolist() == [[0.0, 10.0], [63.0, 20.0], [30.0, 30.0]]

@@ -3,6 +3,8 @@
 A raw sample is a dict:
 
 - ``image``: H x W x 3 uint8 RGB; ``points``: (N, 2) float32 x, y in its pixels, clipped to it;
+- ``label_points``: the label file's points as written (original frame pixels, not clipped:
+  the evaluation toolkit scores against these);
 - ``altitude``: metres (nan when unknown); ``sequence`` (name), ``sequence_id`` (index of the
   sequence in the split's sorted sequence list), ``frame`` (int), ``stem`` (file stem);
 - ``orig_size``: (w, h) of the file; ``scale``: original pixels per ``image`` pixel in x and y
@@ -97,12 +99,13 @@ class FrameDataset(Dataset):
     def __getitem__(self, index: int) -> dict[str, Any]:
         record = self.records[index]
         image = read_image(record.image)
-        points = self._points(record, image.shape[1], image.shape[0])
+        labels, points = self._points(record, image.shape[1], image.shape[0])
         height, width = image.shape[:2]
         image, points, scale = self._fit_frame(image, points, record.image)
         return {
             "image": image,
             "points": points,
+            "label_points": labels,
             "altitude": float(record.altitude),
             "sequence": record.sequence,
             "sequence_id": record.sequence_id,
@@ -114,11 +117,13 @@ class FrameDataset(Dataset):
             "path": str(record.image),
         }
 
-    def _points(self, record: FrameRecord, width: int, height: int) -> np.ndarray:
+    def _points(self, record: FrameRecord, width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
+        """The label file's points as written, and clipped to the frame."""
         if record.labels is None:
-            return np.zeros((0, 2), dtype=np.float32)
-        points = self.read_labels(record.labels)
-        points, outside, farthest = clip_points(points, width, height)
+            empty = np.zeros((0, 2), dtype=np.float32)
+            return empty, empty
+        labels = self.read_labels(record.labels)
+        points, outside, farthest = clip_points(labels, width, height)
         if outside:
             self.issues.add("clipped_points", outside)
             self.issues.add("clipped_files")
@@ -129,7 +134,7 @@ class FrameDataset(Dataset):
                     "for this image? They were clipped to the frame; further clipping is only "
                     "counted and reported at the end"
                 )
-        return points
+        return labels, points
 
     def _fit_frame(
         self, image: np.ndarray, points: np.ndarray, path: Path

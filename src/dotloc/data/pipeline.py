@@ -8,8 +8,8 @@ A transformed sample is a dict:
   (a mosaic mixes frames); ``altitude`` float (nan if unknown or a mosaic), ``sequence`` (int id), ``sequence_name``,
   ``frame``, ``index`` (position in the dataset), ``stem``, ``orig_size`` (w, h),
   ``scale`` (sx, sy): original pixels per network-input pixel;
-- ``orig_points``: (M, 2) float32 tensor of the ground truth in original frame pixels, untouched
-  by any transform (evaluation splits only).
+- ``orig_points``: (M, 2) float32 tensor of the ground truth in original frame pixels, as the
+  label file has it (not clipped, untouched by any transform; evaluation splits only).
 """
 
 from __future__ import annotations
@@ -123,6 +123,9 @@ class DotDataset(Dataset):
             "scale": (raw_sx * fit_scale[0], raw_sy * fit_scale[1]),
         }
         if self.keep_orig_points:
-            factor = np.array([raw_sx, raw_sy], dtype=np.float32)
-            sample["orig_points"] = torch.from_numpy(raw["points"] * factor)
+            if "label_points" in raw:  # as written in the label file, like the toolkit reads them
+                orig = np.asarray(raw["label_points"], dtype=np.float32).reshape(-1, 2)
+            else:
+                orig = raw["points"] * np.array([raw_sx, raw_sy], dtype=np.float32)
+            sample["orig_points"] = torch.from_numpy(np.ascontiguousarray(orig))
         return sample
