@@ -305,5 +305,5 @@ def test_evaluation_ground_truth_is_the_label_file_as_written(tmp_path) -> None:
                        num_workers=0, batch_size=1)
     dm.setup("test")
     batch = next(iter(dm.test_dataloader()))
-    assert batch["orig_points"][0].tolist() == [[-1.5, 10.0], [64.8, 20.0], [30.0, 30.0]]
-    assert batch["points"][0].tolist() == [[0.0, 10.0], [63.0, 20.0], [30.0, 30.0]]
+    torch.testing.assert_close(batch["orig_points"][0], torch.tensor([[-1.5, 10.0], [64.8, 20.0], [30.0, 30.0]]))
+    torch.testing.assert_close(batch["points"][0], torch.tensor([[0.0, 10.0], [63.0, 20.0], [30.0, 30.0]]))
