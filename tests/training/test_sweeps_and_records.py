@@ -109,3 +109,18 @@ def test_run_browser_filters_sorts_and_tables(tmp_path) -> None:
     header, rows = ablation_table(runs)
     assert header == ["Encoder", "Loss", "PD", "synthetic L-mAP", "synthetic L-AP@10"]
     assert rows == [["resnet18", "MSE", "no", 40.0, 45.0], ["resnet18", "PDL", "yes", 62.0, 67.0]]
+
+
+def test_run_checkpoint_prefers_best_then_last(tmp_path) -> None:
+    from dotloc.reporting.runs import Run
+
+    run_dir = tmp_path / "run"
+    (run_dir / "checkpoints").mkdir(parents=True)
+    last = run_dir / "checkpoints" / "last.ckpt"
+    last.write_bytes(b"x")
+    moved = "/elsewhere/checkpoints/best-epoch003.ckpt"  # the run directory was moved or copied
+    assert Run(run_dir, {"best_ckpt": moved, "last_ckpt": str(last)}).checkpoint == last
+    best = run_dir / "checkpoints" / "best-epoch003.ckpt"
+    best.write_bytes(b"x")
+    assert Run(run_dir, {"best_ckpt": moved}).checkpoint == best
+    assert Run(tmp_path / "empty", {}).checkpoint is None

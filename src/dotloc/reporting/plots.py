@@ -11,16 +11,22 @@ import numpy as np
 
 def plot_lap_curves(
     curves: Mapping[str, Mapping[str | int | float, float]],
-    path: str | os.PathLike,
+    path: str | os.PathLike | None = None,
     title: str = "L-AP vs distance threshold",
-) -> Path:
-    """Write a PNG with one L-AP-vs-threshold line per entry of ``curves`` (label -> {tau: AP %})."""
-    import matplotlib
+    ax=None,
+):
+    """One L-AP-vs-threshold line per entry of ``curves`` (label -> {tau: AP %}).
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    Draws into ``ax`` when given (e.g. in a notebook), else into a new figure; writes a PNG to
+    ``path`` when given and returns it, else returns the axes. Uses matplotlib's object API, so
+    it never switches the backend of a running session.
+    """
+    from matplotlib.figure import Figure
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=120)
+    fig = None
+    if ax is None:
+        fig = Figure(figsize=(6.4, 4.0), dpi=120)
+        ax = fig.add_subplot()
     for label, curve in curves.items():
         taus = sorted(float(t) for t in curve)
         values = [float(curve[_key(curve, t)]) for t in taus]
@@ -34,11 +40,13 @@ def plot_lap_curves(
     ax.set_title(title)
     if curves:
         ax.legend(fontsize=8, loc="lower right")
-    fig.tight_layout()
+    if path is None:
+        return ax
+    figure = fig or ax.figure
+    figure.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
+    figure.savefig(path)
     return path
 
 

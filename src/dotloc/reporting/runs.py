@@ -45,6 +45,20 @@ class Run:
         return self.record.get(key)
 
     @property
+    def checkpoint(self) -> Path | None:
+        """The run's best checkpoint, else its last one, else None."""
+        for key in ("best_ckpt", "last_ckpt"):
+            value = self.record.get(key)
+            if value:
+                path = Path(value)
+                if not path.is_absolute() and not path.exists():
+                    path = self.path / "checkpoints" / path.name
+                if path.is_file():
+                    return path
+        found = sorted((self.path / "checkpoints").glob("best-*.ckpt")) or sorted((self.path / "checkpoints").glob("last*.ckpt"))
+        return found[-1] if found else None
+
+    @property
     def ap_curve(self) -> dict[str, float]:
         """AP (percent) per distance threshold from the test metrics."""
         return dict(self.metrics.get("ap") or {})
