@@ -97,10 +97,14 @@ def _draw_plan(config: SyntheticConfig, index: int) -> tuple[float, int]:
 
 
 def plan_sequences(config: SyntheticConfig) -> list[SequencePlan]:
-    """All sequences of a config with their splits, stratified by altitude like UP-COUNT's.
+    """All sequences of a config with their splits, stratified by crowd size and altitude.
 
-    Sequences sorted by altitude are dealt to the split furthest below its share so far, so
-    each split spans the whole altitude range.
+    UP-COUNT stratifies its 202 sequences by altitude. With a few dozen sequences, crowd size
+    must be balanced too, or one dense sequence decides a split's score (AP pools every point):
+    sequences are sorted by crowd size into as many strata as the smallest split has sequences,
+    ordered by altitude within each stratum (rotated from one stratum to the next), and dealt in
+    that order to the split furthest below its share so far. So every split spans the range of
+    crowd sizes and of altitudes.
     """
     n = config.n_sequences
     drawn = [_draw_plan(config, i) for i in range(1, n + 1)]
@@ -111,7 +115,14 @@ def plan_sequences(config: SyntheticConfig) -> list[SequencePlan]:
     }
     given = dict.fromkeys(SPLITS, 0)
     split_of = {}
-    for rank, i in enumerate(sorted(range(n), key=lambda k: (drawn[k][0], k))):
+    by_crowd = sorted(range(n), key=lambda k: (drawn[k][1], k))
+    n_strata = max(1, min((q for q in quota.values() if q > 0), default=1))
+    ranked = []
+    for j, stratum in enumerate(np.array_split(np.asarray(by_crowd, dtype=int), n_strata)):
+        by_altitude = sorted(stratum.tolist(), key=lambda k: (drawn[k][0], k))
+        shift = j % max(1, len(by_altitude))
+        ranked.extend(by_altitude[shift:] + by_altitude[:shift])
+    for rank, i in enumerate(ranked):
         open_splits = [s for s in SPLITS if given[s] < quota[s]]
         best = max(
             open_splits, key=lambda s: (quota[s] * (rank + 1) / n - given[s], -SPLITS.index(s))
