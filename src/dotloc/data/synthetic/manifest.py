@@ -17,7 +17,7 @@ from dotloc.data.synthetic.config import SyntheticConfig
 from dotloc.errors import DataError
 
 GENERATOR = "dotloc.data.synthetic"
-GENERATOR_VERSION = 1
+GENERATOR_VERSION = 2  # 2: splits stratified by crowd size too
 MANIFEST = "synthetic.json"
 MARKER = ".synthetic_incomplete"
 
