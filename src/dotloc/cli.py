@@ -19,7 +19,22 @@ def run_task(task: Callable[[], T]) -> T:
     message and exit status 2 instead of a traceback."""
     try:
         return task()
-    except DotlocError as err:
+    except Exception as raised:
+        err = dotloc_cause(raised)
+        if err is None:
+            raise
         log.error("%s", err)  # into the run's log file
         print(f"error: {err}", file=sys.stderr)
         sys.exit(2)
+
+
+def dotloc_cause(err: BaseException | None) -> DotlocError | None:
+    """``err`` itself or the :class:`DotlocError` it was raised from, if any (Hydra's
+    ``instantiate`` wraps what a constructor raises, e.g. ``data.dataset=visdrone``)."""
+    seen: set[int] = set()
+    while err is not None and id(err) not in seen:
+        if isinstance(err, DotlocError):
+            return err
+        seen.add(id(err))
+        err = err.__cause__
+    return None

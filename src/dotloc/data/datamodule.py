@@ -26,6 +26,7 @@ from dotloc.data.issues import IssueLog
 from dotloc.data.mosaic import MosaicConfig, MosaicDataset
 from dotloc.data.network_input import PAD_MODES, Normalizer, normalize_batch
 from dotloc.data.pipeline import ON_ERROR, DotDataset
+from dotloc.data.seeding import EpochSampler
 from dotloc.data.stats import DATASET_STATS
 from dotloc.data.upcount import UpCountDataset
 from dotloc.data.upcount import missing_root_message as upcount_missing
@@ -158,6 +159,7 @@ class DotDataModule(LightningDataModule):
         self.synthetic = dict(synthetic or {})
         self.drop_last = bool(drop_last)
         self.datasets: dict[str, DotDataset] = {}
+        self._resume_epoch = 0
         self.save_hyperparameters()
 
     # ---- sizes and statistics -------------------------------------------------------------
@@ -294,16 +296,39 @@ class DotDataModule(LightningDataModule):
             # OpenCV's thread pool does not survive fork: workers forked after the main process
             # ran a parallel cv2 call hang in their first one. One cv2 thread here avoids it.
             cv2.setNumThreads(1)
+        order: dict[str, Any] = {"shuffle": False}
+        if shuffle:  # order and worker seeds from (seed, epoch) alone: resumed runs repeat them
+            seed = dataset.random.seed
+            order = {
+                "sampler": EpochSampler(dataset, seed, self._fit_epoch()),
+                "generator": torch.Generator().manual_seed(seed),
+            }
         return DataLoader(
             dataset,
             batch_size=batch_size,
-            shuffle=shuffle,
+            **order,
             drop_last=split == "train" and self.drop_last and len(dataset) > batch_size,
             num_workers=self.num_workers,
             persistent_workers=self.num_workers > 0,
             pin_memory=torch.cuda.is_available(),
             collate_fn=collate_samples,
         )
+
+    def _fit_epoch(self) -> int:
+        """The training epoch about to run, 0 without a Trainer. A resumed run makes its first
+        loader (and its workers start reading) before Lightning restores its loops, so the
+        epoch restored by :meth:`load_state_dict` counts too."""
+        trainer = getattr(self, "trainer", None)
+        processed = 0 if trainer is None else int(trainer.fit_loop.epoch_progress.current.processed)
+        return max(processed, self._resume_epoch)
+
+    def state_dict(self) -> dict[str, Any]:
+        """Saved in every checkpoint: the training epoch a run resumed from it starts with."""
+        return {"train_epoch": self._fit_epoch()}
+
+    def load_state_dict(self, state_dict: dict[str, Any]) -> None:
+        """Restore :meth:`state_dict` (Lightning calls it before it makes the train loader)."""
+        self._resume_epoch = int(state_dict.get("train_epoch", 0))
 
     def train_dataloader(self) -> DataLoader:
         """Shuffled, augmented training batches."""

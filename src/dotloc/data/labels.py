@@ -14,6 +14,8 @@ import scipy.io
 
 from dotloc.errors import DataError
 
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
+_REAL = "iuf"  # integer or float arrays; complex or boolean ones are not coordinates
 _MAT_LAYOUTS = (
     "an N x 2 array of (x, y), an empty array, or a MATLAB struct whose points are "
     "image_info[0,0][0,0][0][:, :2] (scipy.io.loadmat indexing)"
@@ -56,6 +58,11 @@ def read_points(path: str | Path) -> np.ndarray:
                 f"{path}, line {number}: coordinate is not finite ({line.strip()!r}); fix or "
                 "remove the row"
             )
+        if max(abs(x), abs(y)) > _FLOAT32_MAX:  # would become inf as float32
+            raise DataError(
+                f"{path}, line {number}: coordinate out of range ({line.strip()!r}); fix or "
+                "remove the row"
+            )
         rows.append((x, y))
     return np.asarray(rows, dtype=np.float32).reshape(-1, 2)
 
@@ -87,13 +94,14 @@ def read_mat_points(path: str | Path) -> np.ndarray:
             f"{path}: 'image_info' has an unexpected structure (dtype {info.dtype}, shape "
             f"{info.shape}); expected {_MAT_LAYOUTS}"
         )
-    bad = np.flatnonzero(~np.isfinite(points).all(axis=1))
+    bad = np.flatnonzero(~(np.isfinite(points) & (np.abs(points) <= _FLOAT32_MAX)).all(axis=1))
     if bad.size:
         raise DataError(
-            f"{path}: point {int(bad[0])} of 'image_info' is not finite ({points[bad[0]].tolist()}); "
+            f"{path}: point {int(bad[0])} of 'image_info' is not finite or out of range "
+            f"({points[bad[0]].tolist()}); "
             f"{bad.size} such point(s) in all"
         )
-    return points
+    return points.astype(np.float32)
 
 
 def _mat_points(info: np.ndarray) -> np.ndarray | None:
@@ -101,8 +109,8 @@ def _mat_points(info: np.ndarray) -> np.ndarray | None:
     if info.dtype != object and info.dtype.names is None:
         if info.size == 0:
             return np.zeros((0, 2), dtype=np.float32)
-        if info.ndim == 2 and info.shape[1] == 2 and np.issubdtype(info.dtype, np.number):
-            return info.astype(np.float32)
+        if info.ndim == 2 and info.shape[1] == 2 and info.dtype.kind in _REAL:
+            return info.astype(np.float64)
         return None
     try:
         location = info[0, 0][0, 0][0]
@@ -112,9 +120,9 @@ def _mat_points(info: np.ndarray) -> np.ndarray | None:
         return None
     if location.size == 0:
         return np.zeros((0, 2), dtype=np.float32)
-    if location.ndim != 2 or location.shape[1] < 2 or not np.issubdtype(location.dtype, np.number):
+    if location.ndim != 2 or location.shape[1] < 2 or location.dtype.kind not in _REAL:
         return None
-    return location[:, :2].astype(np.float32)
+    return location[:, :2].astype(np.float64)
 
 
 def clip_points(points: np.ndarray, width: int, height: int) -> tuple[np.ndarray, int, float]:

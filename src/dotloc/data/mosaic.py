@@ -18,7 +18,7 @@ import numpy as np
 from torch.utils.data import Dataset
 
 from dotloc.data.issues import IssueLog, warn
-from dotloc.data.seeding import ProcessRandom
+from dotloc.data.seeding import SampleRandom
 from dotloc.errors import ConfigError, DataError
 
 
@@ -116,8 +116,8 @@ class MosaicDataset(Dataset):
     The mosaic keeps the replaced sample's identity (sequence, frame, stem, index) and size;
     its altitude is nan, since its quadrants come from different frames, but every point keeps
     its own frame's altitude in ``point_altitude``. Randomness comes from
-    the process's torch seed (see :class:`~dotloc.data.seeding.ProcessRandom`), so Lightning's
-    ``seed_everything(workers=True)`` makes it reproducible.
+    the torch seed, the epoch and the sample index (see :class:`~dotloc.data.seeding.SampleRandom`),
+    so Lightning's ``seed_everything`` makes it reproducible, resumed runs included.
 
     Args:
         source: a dataset of raw samples.
@@ -137,13 +137,17 @@ class MosaicDataset(Dataset):
         self.config = config or MosaicConfig()
         self.on_error = on_error
         self.issues = issues if issues is not None else IssueLog("mosaic")
-        self.random = ProcessRandom(salt=1)
+        self.random = SampleRandom(salt=1)
 
     def __len__(self) -> int:
         return len(self.source)
 
+    def set_epoch(self, epoch: int) -> None:
+        """Draw the mosaics of ``epoch``."""
+        self.random.set_epoch(epoch)
+
     def __getitem__(self, index: int) -> dict[str, Any]:
-        rng = self.random.generator()
+        rng = self.random.generator(index)
         use_mosaic = rng.random() < self.config.p
         base = self.source[index]
         if not use_mosaic:

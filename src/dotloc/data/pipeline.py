@@ -25,7 +25,7 @@ from dotloc.data.augment import augment, seed_augmentation
 from dotloc.data.mosaic import with_altitude
 from dotloc.data.issues import IssueLog, warn
 from dotloc.data.network_input import Normalizer, fit_to_network, to_chw_uint8
-from dotloc.data.seeding import ProcessRandom
+from dotloc.data.seeding import SampleRandom
 from dotloc.errors import ConfigError, DataError
 
 ON_ERROR = ("raise", "skip")
@@ -71,18 +71,25 @@ class DotDataset(Dataset):
         self.keep_orig_points = keep_orig_points
         self.on_error = on_error
         self.issues = issues if issues is not None else IssueLog(getattr(source, "name", "data"))
-        self.random = ProcessRandom(salt=2)
+        self.random = SampleRandom(salt=2)
 
     def __len__(self) -> int:
         return len(self.source)
 
+    def set_epoch(self, epoch: int) -> None:
+        """Draw mosaic and augmentation for ``epoch`` (see :mod:`dotloc.data.seeding`)."""
+        self.random.set_epoch(epoch)
+        if hasattr(self.source, "set_epoch"):
+            self.source.set_epoch(epoch)
+
     def __getitem__(self, index: int) -> dict[str, Any] | None:
-        if self.random.refresh() and self.augmentation is not None:
-            seed_augmentation(self.augmentation, self.random.generator())
-        raw = self._load(index)
+        rng = self.random.generator(index)
+        if self.augmentation is not None:
+            seed_augmentation(self.augmentation, rng)
+        raw = self._load(index, rng)
         return None if raw is None else self.transform(raw)
 
-    def _load(self, index: int) -> dict[str, Any] | None:
+    def _load(self, index: int, rng: np.random.Generator) -> dict[str, Any] | None:
         for attempt in range(10):
             try:
                 return self.source[index]
@@ -93,7 +100,7 @@ class DotDataset(Dataset):
                 warn(f"on_error=skip: sample {index} skipped: {error}")
                 if not self.train:
                     return None
-                index = int(self.random.generator().integers(len(self.source)))
+                index = int(rng.integers(len(self.source)))
         raise DataError(
             f"{getattr(self.source, 'name', 'dataset')}: 10 samples in a row could not be read; "
             "the dataset looks broken"

@@ -20,6 +20,8 @@ MAX_COORDINATE = 1e12
 
 def _as_points(values: object, columns: int, what: str, where: str) -> np.ndarray:
     """``values`` as a finite float64 array of shape (N, columns), or DataError naming ``where``."""
+    if np.iscomplexobj(values):  # numpy would drop the imaginary parts with a mere warning
+        raise DataError(f"{where}: {what} is complex; points are real pixel coordinates.")
     try:
         arr = np.asarray(values, dtype=np.float64)
     except (TypeError, ValueError) as exc:

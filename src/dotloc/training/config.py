@@ -65,6 +65,14 @@ def resolve_precision(precision: Any) -> Any:
     return precision
 
 
+def resolve_sync_batchnorm(sync_batchnorm: Any, accelerator: Any) -> bool:
+    """``trainer.sync_batchnorm`` (trainer=ddp turns it on) where it works: PyTorch's SyncBatchNorm
+    needs CUDA, so CPU processes (``trainer.accelerator=cpu``, gloo) keep per-process statistics."""
+    auto = accelerator in (None, "auto")
+    on_gpu = accelerator in ("gpu", "cuda") or (auto and torch.cuda.is_available())
+    return bool(sync_batchnorm) and on_gpu
+
+
 def resolve_train_config(cfg: DictConfig) -> DictConfig:
     """Check ``cfg`` and fill in stem, factor, mask size and precision (in place; returned)."""
     stem = resolve_stem(cfg)
@@ -82,6 +90,9 @@ def resolve_train_config(cfg: DictConfig) -> DictConfig:
         cfg.model.factor = factor
         cfg.data.mask_size = mask_size
         cfg.trainer.precision = resolve_precision(cfg.trainer.get("precision"))
+        cfg.trainer.sync_batchnorm = resolve_sync_batchnorm(
+            cfg.trainer.get("sync_batchnorm"), cfg.trainer.get("accelerator")
+        )
     return cfg
 
 

@@ -8,6 +8,7 @@ from typing import Any
 import lightning as L
 import torch
 
+from dotloc.data.seeding import seed_epoch
 from dotloc.errors import ConfigError, NonFiniteLossError
 from dotloc.evaluation.metric import LocalizationMetrics
 from dotloc.losses import READOUT, build_loss
@@ -164,6 +165,11 @@ class DotModule(L.LightningModule):
         for name, value in losses.items():
             self.log(f"train/{name}", value, on_step=True, on_epoch=True, prog_bar=name == "loss", batch_size=batch_size)
         return loss
+
+    def on_train_epoch_start(self) -> None:
+        # Dropout and drop path draw from the global generators: seeded from (seed, epoch), a
+        # run resumed at an epoch boundary draws what the uninterrupted run drew.
+        seed_epoch(self.current_epoch)
 
     def on_train_epoch_end(self) -> None:
         if self.skipped_batches:

@@ -12,8 +12,10 @@ from typing import Any
 
 import lightning as L
 from hydra.utils import instantiate
+from lightning.pytorch.plugins import TorchCheckpointIO
 from omegaconf import DictConfig, OmegaConf, open_dict
 
+from dotloc.checkpoint import atomic_torch_save
 from dotloc.errors import ConfigError
 from dotloc.training.config import model_arguments, resolve_train_config
 from dotloc.training.module import DotModule
@@ -132,6 +134,21 @@ def build_callbacks(cfg: DictConfig, summary: dict[str, Any], has_logger: bool) 
     return callbacks
 
 
+class AtomicCheckpointIO(TorchCheckpointIO):
+    """Lightning's checkpoints written like dotloc's own, by
+    :func:`~dotloc.checkpoint.atomic_torch_save`: into a temporary file beside the target,
+    synced, then renamed over it, so a crash while saving leaves the previous ``last.ckpt``
+    whole. (Lightning's default moves a file from the system's temporary folder: a copy, not
+    atomic, when that folder is on another filesystem, as on most clusters.)"""
+
+    def save_checkpoint(
+        self, checkpoint: dict[str, Any], path: str | os.PathLike, storage_options: Any | None = None
+    ) -> None:
+        if storage_options is not None or "://" in str(path):  # remote storage: Lightning's way
+            return super().save_checkpoint(checkpoint, path, storage_options)
+        atomic_torch_save(checkpoint, path)
+
+
 def build_module(cfg: DictConfig, datamodule) -> DotModule:
     """The LightningModule for a resolved config and its data."""
     normalization = {"mean": [float(v) for v in datamodule.mean], "std": [float(v) for v in datamodule.std]}
@@ -171,7 +188,10 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     summary = run_summary(cfg)
     loggers = build_loggers(cfg, summary)
     callbacks = build_callbacks(cfg, summary, has_logger=bool(loggers))
-    trainer: L.Trainer = instantiate(cfg.trainer, callbacks=callbacks, logger=loggers or False)
+    plugins = {} if cfg.trainer.get("plugins") else {"plugins": [AtomicCheckpointIO()]}
+    trainer: L.Trainer = instantiate(
+        cfg.trainer, callbacks=callbacks, logger=loggers or False, **plugins
+    )
     for lg in loggers:
         lg.log_hyperparams(OmegaConf.to_container(cfg, resolve=True))
 
