@@ -16,7 +16,7 @@ synthetic:                   # generator options (dotloc.data.synthetic.Syntheti
   preset: small
   n_train_sequences: 24
   n_val_sequences: 6
-  n_test_sequences: 6
+  n_test_sequences: 12         # 72 test frames (with 6, one or two sequences decided the score)
   frames_per_sequence: 8
   eval_frames_per_sequence: 6
   seed: 0

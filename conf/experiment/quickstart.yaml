@@ -18,6 +18,8 @@ data:
   num_workers: 2
 optimizer:
   lr: 1.0e-3            # from random initialisation 1e-3 learns much faster than the paper's 3e-4
+extraction:
+  offset: center        # cell-centre points (beyond the paper; README Results compares 0 and refinements)
 trainer:
   max_epochs: 40
 monitor:

@@ -40,7 +40,7 @@ class SyntheticConfig:
     preset: str = "small"
     n_train_sequences: int = 24
     n_val_sequences: int = 6
-    n_test_sequences: int = 6
+    n_test_sequences: int = 12
     frames_per_sequence: int = 8
     eval_frames_per_sequence: int = 6
     seed: int = 0
