@@ -19,7 +19,14 @@ from rich.console import Console
 from rich.table import Table
 
 from dotloc.errors import DotlocError
-from dotloc.reporting.runs import COLUMNS, filter_runs, find_runs, runs_rows, sort_runs, write_report
+from dotloc.reporting.runs import (
+    COLUMNS,
+    filter_runs,
+    find_runs,
+    runs_rows,
+    sort_runs,
+    write_report,
+)
 
 
 def parse(argv: list[str]) -> argparse.Namespace:

@@ -19,7 +19,14 @@ _LAZY = {
     "predict_points": "dotloc.inference",
 }
 
-__all__ = ["DotlocError", "__version__", *_LAZY]
+__all__ = [
+    "DotlocError",
+    "__version__",
+    "build_model",
+    "load_model",
+    "load_official_checkpoint",
+    "predict_points",
+]
 
 
 def __getattr__(name: str) -> Any:

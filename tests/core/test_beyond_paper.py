@@ -46,7 +46,7 @@ def test_refinement_on_subpixel_targets_beats_the_cell_corner() -> None:
     size = (256, 256)
     paper = gaussian_targets([points], size, (64, 64))
     sub = gaussian_targets([points], size, (64, 64), subpixel=True)
-    logit = lambda t: torch.logit(t.clamp(1e-4, 1 - 1e-4))  # noqa: E731
+    logit = lambda t: torch.logit(t.clamp(1e-4, 1 - 1e-4))
     (corner,) = extract_points(logit(paper), factor=4)
     (centre,) = extract_points(logit(paper), factor=4, offset="center")
     (refined,) = extract_points(logit(sub), factor=4, offset="center", refine="quadratic")
@@ -68,7 +68,7 @@ def test_offset_head_outputs_and_loss() -> None:
 
 def test_offset_l1_hand_computed_and_extraction_uses_offsets() -> None:
     gt = [torch.tensor([[6.0, 1.5]])]  # cell (1, 0); offsets (0.125, 0.0) from its centre
-    cells, true = offset_targets(gt[0], (16, 16), (4, 4), subpixel=True)
+    cells, _true = offset_targets(gt[0], (16, 16), (4, 4), subpixel=True)
     assert cells.tolist() == [[1, 0]]
     offsets = torch.zeros(1, 2, 4, 4)
     assert offset_l1_loss(offsets, gt, factor=4, subpixel=True).item() == pytest.approx((0.125 + 0.0) / 2)

@@ -7,8 +7,8 @@ import math
 import pytest
 import torch
 
-from dotloc.losses import MSELoss, PDLLoss, build_loss, penalty_reduced_focal_loss, warmup_threshold
 from dotloc.errors import ConfigError
+from dotloc.losses import MSELoss, PDLLoss, build_loss, penalty_reduced_focal_loss, warmup_threshold
 
 
 def sig(x: float) -> float:

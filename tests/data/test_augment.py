@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import albumentations as A
 import numpy as np
-import torch
 import pytest
+import torch
 
 from dotloc.data.augment import (
     AugmentConfig,

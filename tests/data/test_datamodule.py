@@ -288,7 +288,7 @@ def test_workers_do_not_hang_after_parallel_opencv_in_the_main_process(tmp_path)
         print(sum(b["image"].shape[0] for b in dm.test_dataloader()))
         """
     )
-    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    result = subprocess.run([sys.executable, "-c", script], check=False, capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr[-2000:]
     assert result.stdout.strip().endswith("3")
 

@@ -55,9 +55,7 @@ def random_official_state(encoder: str, spatial_mode: str, factor: int, seed: in
     for k, v in state.items():
         if not v.is_floating_point():
             continue
-        if k.endswith("running_var"):
-            state[k] = torch.rand(v.shape, generator=g) + 0.5
-        elif k.endswith(("bn.weight", "bn1.weight", "bn_1.weight")) or ".1.weight" in k and v.dim() == 1:
+        if k.endswith(("running_var", "bn.weight", "bn1.weight", "bn_1.weight")) or ".1.weight" in k and v.dim() == 1:
             state[k] = torch.rand(v.shape, generator=g) + 0.5
         else:
             state[k] = torch.randn(v.shape, generator=g) * (0.1 if v.dim() > 1 else 0.05)
@@ -95,7 +93,7 @@ def _bn(x, state, p):
 
 
 def _coordinate_attention(x, state, p):
-    h, w = x.shape[-2:]
+    h, _w = x.shape[-2:]
     pooled = torch.cat([x.mean(3, keepdim=True), x.mean(2, keepdim=True).permute(0, 1, 3, 2)], 2)
     y = F.hardswish(_bn(F.conv2d(pooled, state[p + "conv1.weight"], state[p + "conv1.bias"]), state, p + "bn1."))
     a_h = torch.sigmoid(F.conv2d(y[:, :, :h], state[p + "conv_h.weight"], state[p + "conv_h.bias"]))

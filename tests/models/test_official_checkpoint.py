@@ -69,7 +69,7 @@ def test_pickled_checkpoint_loads_with_a_warning_only_through_the_official_loade
     path = tmp_path / "published.ckpt"
     torch.save(ckpt, path)
     with pytest.warns(UserWarning, match="full unpickling"):
-        model, hparams = load_official_checkpoint(path)
+        model, _hparams = load_official_checkpoint(path)
     assert model.readout == "mse"
     torch.testing.assert_close(model.mean, torch.tensor(NORMALIZATION["dronecrowd"]["mean"]))
     with pytest.raises(CheckpointError, match="convert.py"):

@@ -72,5 +72,5 @@ def run_script(script: str, args: list[str], cwd: Path = ROOT, timeout: int = 60
     full_env = {**os.environ, **(env or {})}
     return subprocess.run(
         [sys.executable, str(ROOT / "src" / script), *args],
-        cwd=cwd, capture_output=True, text=True, timeout=timeout, env=full_env,
+        check=False, cwd=cwd, capture_output=True, text=True, timeout=timeout, env=full_env,
     )

@@ -73,7 +73,7 @@ SMALL = ["data.image_size=[256,128]", "data.frame_size=[256,128]"]
     ],
 )
 def test_paper_experiment_configs_run(tmp_path, experiment: str, extra: list[str]) -> None:
-    upcount, dronecrowd = tiny_real_trees(tmp_path / "datasets")
+    _upcount, dronecrowd = tiny_real_trees(tmp_path / "datasets")
     run_dir = tmp_path / "run"
     overrides = [
         f"experiment={experiment}", f"paths.data_dir={tmp_path / 'datasets'}", *SMALL, *extra,

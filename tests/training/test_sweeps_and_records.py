@@ -80,7 +80,7 @@ def test_wandb_writes_offline_run_files_without_network(tiny_data, tmp_path) -> 
 
     from .conftest import ROOT
 
-    result = subprocess.run([sys.executable, str(ROOT / "src" / "train.py"), *args], cwd=ROOT,
+    result = subprocess.run([sys.executable, str(ROOT / "src" / "train.py"), *args], check=False, cwd=ROOT,
                             capture_output=True, text=True, timeout=600, env=env)
     assert result.returncode == 0, result.stderr[-3000:]
     offline = list((run_dir / "wandb").glob("offline-run-*"))

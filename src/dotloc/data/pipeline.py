@@ -22,8 +22,8 @@ import torch
 from torch.utils.data import Dataset
 
 from dotloc.data.augment import augment, seed_augmentation
-from dotloc.data.mosaic import with_altitude
 from dotloc.data.issues import IssueLog, warn
+from dotloc.data.mosaic import with_altitude
 from dotloc.data.network_input import Normalizer, fit_to_network, to_chw_uint8
 from dotloc.data.seeding import SampleRandom
 from dotloc.errors import ConfigError, DataError

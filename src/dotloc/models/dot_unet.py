@@ -62,22 +62,21 @@ class DotNet(nn.Module):
         decoder_channels = tuple(int(c) for c in decoder_channels)
         if not 1 <= n_heads <= len(decoder_channels):
             raise ConfigError(f"n_heads must be 1..{len(decoder_channels)}; got {n_heads}.")
-        if stem == "none":
-            if factor < 1 or factor & (factor - 1):
-                raise ConfigError(f"stem=none needs factor 1 or a power of two; got {factor!r}.")
-        self.config = dict(
-            encoder=encoder,
-            stem=stem,
-            factor=int(factor),
-            in_channels=in_channels,
-            classes=classes,
-            decoder_channels=list(decoder_channels),
-            n_heads=n_heads,
-            decoder_attention=decoder_attention,
-            readout=readout,
-            stem_options=dict(stem_options or {}),
-            offset_head=bool(offset_head),
-        )
+        if stem == "none" and (factor < 1 or factor & (factor - 1)):
+            raise ConfigError(f"stem=none needs factor 1 or a power of two; got {factor!r}.")
+        self.config = {
+            "encoder": encoder,
+            "stem": stem,
+            "factor": int(factor),
+            "in_channels": in_channels,
+            "classes": classes,
+            "decoder_channels": list(decoder_channels),
+            "n_heads": n_heads,
+            "decoder_attention": decoder_attention,
+            "readout": readout,
+            "stem_options": dict(stem_options or {}),
+            "offset_head": bool(offset_head),
+        }
         self.factor = int(factor)
         self.readout = readout
         self.pre = build_stem(stem, self.factor, in_channels=in_channels, **(stem_options or {}))

@@ -78,14 +78,14 @@ def official_architecture(hparams: dict[str, Any], source: str = "checkpoint") -
             f"{mask_w}x{mask_h} with one factor for both sides."
         )
     loss = hparams.get("loss_function", "dot")
-    return dict(
-        encoder=encoder,
-        stem=SPATIAL_MODES[mode],
-        factor=image_w // mask_w,
-        in_channels=int(hparams.get("input_channels", 3)),
-        classes=int(hparams.get("output_channels", 1)),
-        readout="mse" if LOSSES.get(loss, "pdl") == "mse" else "sigmoid",
-    )
+    return {
+        "encoder": encoder,
+        "stem": SPATIAL_MODES[mode],
+        "factor": image_w // mask_w,
+        "in_channels": int(hparams.get("input_channels", 3)),
+        "classes": int(hparams.get("output_channels", 1)),
+        "readout": "mse" if LOSSES.get(loss, "pdl") == "mse" else "sigmoid",
+    }
 
 
 def guess_dataset(hparams: dict[str, Any]) -> str:

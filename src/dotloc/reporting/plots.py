@@ -69,11 +69,11 @@ def draw_points(
 
     out = np.ascontiguousarray(image.copy())
     if gt is not None:
-        for x, y in np.asarray(gt)[:, :2]:
-            cv2.circle(out, (int(round(x)), int(round(y))), radius + 2, (0, 255, 0), 1, cv2.LINE_AA)
+        for x, y in np.rint(np.asarray(gt)[:, :2]).astype(int):
+            cv2.circle(out, (int(x), int(y)), radius + 2, (0, 255, 0), 1, cv2.LINE_AA)
     if pred is not None:
-        for x, y in np.asarray(pred)[:, :2]:
-            cv2.circle(out, (int(round(x)), int(round(y))), radius, (255, 0, 0), -1, cv2.LINE_AA)
+        for x, y in np.rint(np.asarray(pred)[:, :2]).astype(int):
+            cv2.circle(out, (int(x), int(y)), radius, (255, 0, 0), -1, cv2.LINE_AA)
     if count:
         n_pred = 0 if pred is None else len(pred)
         text = f"count {n_pred}" + ("" if gt is None else f" / gt {len(gt)}")

@@ -152,7 +152,7 @@ class AtomicCheckpointIO(TorchCheckpointIO):
 def build_module(cfg: DictConfig, datamodule) -> DotModule:
     """The LightningModule for a resolved config and its data."""
     normalization = {"mean": [float(v) for v in datamodule.mean], "std": [float(v) for v in datamodule.std]}
-    container = lambda node: OmegaConf.to_container(node, resolve=True)  # noqa: E731
+    container = lambda node: OmegaConf.to_container(node, resolve=True)
     return DotModule(
         model=model_arguments(cfg),
         loss=container(cfg.loss),

@@ -156,6 +156,6 @@ def _wandb_url(trainer: L.Trainer) -> str | None:
                 if getattr(run, "settings", None) is not None and run.settings.mode == "offline":
                     return None
                 return getattr(run, "url", None)
-            except Exception:  # a logging problem must not stop training
+            except Exception:  # noqa: BLE001 - a logging problem must not stop training
                 return None
     return None
