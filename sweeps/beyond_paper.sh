@@ -18,5 +18,5 @@ run offset_head loss.offset_weight=1.0 extraction.offset=center
 run altitude_sigma targets.sigma_mode=altitude
 run scse model.decoder_attention=scse
 run cbam model.decoder_attention=cbam
-run no_ca model.stem_options.coordinate_attention=false
+run no_ca +model.stem_options.coordinate_attention=false
 echo "python src/runs.py report $sweep"
