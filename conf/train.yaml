@@ -70,6 +70,7 @@ extraction:
 
 evaluation:
   mode: toolkit         # toolkit (published numbers) or strict
+  tiles: null           # [columns, rows]: validate and test with a sliding window (SW models)
 
 # Checkpoint selection and early stopping: val/lmap (default) or val/f1@5 (the authors').
 monitor:

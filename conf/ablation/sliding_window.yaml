@@ -11,10 +11,8 @@ model:
   factor: 1
 data:
   train_crop: ???
-# Validation during training runs on whole frames, which a model trained on tiles handles badly
-# (README Results: validation L-mAP about 2 on whole frames, test L-mAP 44.7 with 4x4 tiles),
-# so early stopping on it would end the run: train the full budget, then score with tiles
-#   python src/eval.py ckpt=<run>/checkpoints/best-*.ckpt strategy=sliding_window tiles=[4,4]
-# (best is still chosen by the whole-frame score; last.ckpt is the other reasonable choice).
-monitor:
-  patience: 1000
+# Validation and test run with the same tiles as eval (strategy=sliding_window): on whole
+# frames a tile-trained model finds thousands of points, so checkpoint selection and early
+# stopping would follow a meaningless score (README Results). [2, 2] for Full HD.
+evaluation:
+  tiles: [4, 4]

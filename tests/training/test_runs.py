@@ -105,3 +105,18 @@ def test_unknown_encoder_on_the_command_line(tmp_path) -> None:
     result = run_script("train.py", ["encoder.name=resnet19", f"hydra.run.dir={tmp_path / 'run'}"])
     assert result.returncode == 2
     assert "Unknown encoder 'resnet19'" in result.stderr and "resnet18" in result.stderr
+
+
+def test_sliding_window_row_validates_and_tests_on_tiles(tiny_data, tmp_path) -> None:
+    run_dir = tmp_path / "run"
+    args = [
+        "experiment=quickstart", "ablation=sliding_window", "data.train_crop=[128,64]",
+        "evaluation.tiles=[2,2]", *tiny_overrides(tiny_data, run_dir), "trainer.fast_dev_run=true",
+        f"hydra.run.dir={run_dir}",
+    ]
+    result = run_script("train.py", args)
+    assert result.returncode == 0, result.stderr[-3000:]
+    check_run_dir(run_dir)
+    config = (run_dir / "config.yaml").read_text()
+    assert "stem: none" in config and "tiles:" in config
+    assert list((run_dir / "samples").glob("*.png"))  # the sample overlays go through the tiles too

@@ -22,8 +22,8 @@ def test_ablation_rows(tmp_path, row, loss, stem) -> None:
 def test_sliding_window_row_trains_on_native_tiles(tmp_path) -> None:
     cfg = resolve_train_config(compose_train(["experiment=quickstart", "ablation=sliding_window", "data.train_crop=[128,72]"], tmp_path))
     assert cfg.model.stem == "none" and cfg.model.factor == 1 and list(cfg.data.mask_size) == [512, 288]
-    # whole-frame validation says nothing about a tile-trained model: no early stopping on it
-    assert cfg.monitor.patience >= cfg.trainer.max_epochs
+    # whole-frame validation says nothing about a tile-trained model: it validates with tiles
+    assert list(cfg.evaluation.tiles) == [4, 4]
 
 
 @pytest.mark.parametrize("launcher", ["local_parallel", "slurm"])

@@ -45,7 +45,7 @@ class PredictionSamples(Callback):
         with torch.no_grad():
             outputs = pl_module.network(batch["image"][: self.n_images])
         net = pl_module.network
-        preds = pl_module.predictions({k: v[: self.n_images] for k, v in batch.items() if k in ("scale", "orig_size")}, outputs)
+        preds = pl_module.predictions({k: v[: self.n_images] for k, v in batch.items() if k in ("image", "scale", "orig_size")}, outputs)
         images = []
         for b, pred in enumerate(preds):
             image = denormalize(batch["image"][b], net.mean, net.std)

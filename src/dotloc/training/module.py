@@ -11,6 +11,8 @@ import torch
 from dotloc.data.seeding import seed_epoch
 from dotloc.errors import ConfigError, NonFiniteLossError
 from dotloc.evaluation.metric import LocalizationMetrics
+from dotloc.inference.predict_points import predict_points
+from dotloc.inference.sliding_window import as_tile_counts
 from dotloc.losses import READOUT, build_loss
 from dotloc.models import build_model
 from dotloc.point_extraction import extract_points
@@ -90,6 +92,8 @@ class DotModule(L.LightningModule):
         self.mask_size = tuple(int(v) for v in mask_size)
         self.extraction = dict(extraction)
         mode = evaluation.get("mode", "toolkit")
+        tiles = evaluation.get("tiles")  # validate / test with a sliding window (tile-trained models)
+        self.eval_tiles = None if tiles is None else as_tile_counts(tiles)
         self.val_metrics = LocalizationMetrics(mode=mode)
         self.test_metrics = LocalizationMetrics(mode=mode)
         self.skipped_batches = 0
@@ -127,10 +131,17 @@ class DotModule(L.LightningModule):
     def predictions(self, batch: dict[str, Any], outputs: list[torch.Tensor]) -> list[torch.Tensor]:
         """Points (x, y, conf) per image in original frame pixels; points in the padding dropped."""
         main = outputs[0]
-        points = extract_points(
-            main, factor=self.network.factor, readout=self.network.readout,
-            offsets=getattr(outputs, "offsets", None), **self.extraction,
-        )
+        if self.eval_tiles is None:
+            points = extract_points(
+                main, factor=self.network.factor, readout=self.network.readout,
+                offsets=getattr(outputs, "offsets", None), **self.extraction,
+            )
+        else:  # each tile through the network on its own, as src/eval.py strategy=sliding_window
+            tiled = predict_points(
+                self.network, batch["image"], strategy="sliding_window", tiles=self.eval_tiles,
+                batch_size=int(batch["image"].shape[0]), half=False, **self.extraction,
+            )
+            points = [torch.from_numpy(p).to(main.device) for p in tiled]
         scale = batch["scale"].to(main.device, torch.float32)
         sizes = batch["orig_size"].to(main.device)
         out = []
