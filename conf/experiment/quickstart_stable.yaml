@@ -1,0 +1,15 @@
+# @package _global_
+# The quickstart with a recipe whose checkpoints are stable (issue 14 section 3): one linear
+# warm-up + cosine decay over the whole run instead of the authors' per-epoch cosine (whose
+# learning rate is back at its peak at every epoch end, when validation chooses the checkpoint),
+# and an EMA of the weights that validation, checkpoints and the test use.
+#   python src/train.py experiment=quickstart_stable
+defaults:
+  - quickstart
+  - override /callbacks: [default, ema]
+
+experiment_name: quickstart_stable
+tags: [quickstart, stable_recipe]
+scheduler:
+  name: warmup_cosine
+  warmup_epochs: 1
