@@ -255,20 +255,38 @@ def _pool(
     return dets, {"xy": np.concatenate(gt_xy), "group": np.concatenate(gt_group)}
 
 
-def evaluate_lap(
+@dataclass(frozen=True)
+class RankedMatches:
+    """The matching behind one L-AP evaluation, pooled and ranked by confidence.
+
+    ``tp`` is (T, N): whether the detection at each rank is a true positive at each threshold;
+    ``frame`` (N,) the index into ``evaluated`` of the frame that detection came from;
+    ``n_gt_per_frame`` (G,) the GT points of each evaluated frame; ``block_ends`` the ranks at
+    which the precision-recall curve has an operating point (``None``: after every detection,
+    the toolkit; strict mode: the last detection of each run of equal confidences). Scores with
+    other weights per frame (a bootstrap) come from these arrays without matching again.
+    """
+
+    keys: tuple[float, ...]
+    tp: np.ndarray
+    frame: np.ndarray
+    n_gt_per_frame: np.ndarray
+    block_ends: np.ndarray | None
+    evaluated: tuple[Frame, ...]
+    frames: tuple[Frame, ...]
+    summaries: dict[Key, SequenceSummary]
+    skipped: tuple[Key, ...]
+    sequence: np.ndarray  # (N,) sequence code of each ranked detection (codes follow summaries)
+
+
+def rank_matches(
     frames: Iterable[Frame],
     thresholds: Sequence[float] | None = None,
     mode: Mode = "toolkit",
     relative: bool = False,
-    per_sequence: bool = False,
-) -> LapResult:
-    """L-AP at each threshold and L-mAP (their mean), in percent.
-
-    ``thresholds`` are pixels (default 1..25) or, with ``relative=True``, fractions of each
-    frame's shorter side (default: the toolkit's set for toolkit mode, 0.5..3 % for strict).
-    ``mode`` is ``"toolkit"`` (the published protocol, quirks included) or ``"strict"``; see
-    the module docstring. ``per_sequence=True`` also computes AP per sequence.
-    """
+) -> RankedMatches:
+    """Select the frames, match every detection at every threshold, and rank them (see
+    :func:`evaluate_lap` for the arguments and the module docstring for the protocol)."""
     if mode not in MODES:
         raise ConfigError(f"Unknown L-AP mode {mode!r}; choose one of {MODES}.")
     frames = check_unique(frames)
@@ -297,34 +315,71 @@ def evaluate_lap(
     )
     conf = dets["conf"]
     rank = np.argsort(-conf, kind="stable")
+    ends = None
+    if not toolkit and len(rank):  # strict mode: a run of equal confidences is one operating point
+        ranked_conf = conf[rank]
+        ends = np.flatnonzero(np.append(ranked_conf[1:] != ranked_conf[:-1], True))
+    return RankedMatches(
+        keys=keys,
+        tp=tp[:, rank],
+        frame=dets["group"][rank],
+        n_gt_per_frame=np.bincount(gts["group"], minlength=len(evaluated)).astype(np.int64),
+        block_ends=ends,
+        evaluated=tuple(evaluated),
+        frames=tuple(frames),
+        summaries=summaries,
+        skipped=tuple(skipped),
+        sequence=dets["seq"][rank],
+    )
+
+
+def evaluate_lap(
+    frames: Iterable[Frame],
+    thresholds: Sequence[float] | None = None,
+    mode: Mode = "toolkit",
+    relative: bool = False,
+    per_sequence: bool = False,
+) -> LapResult:
+    """L-AP at each threshold and L-mAP (their mean), in percent.
+
+    ``thresholds`` are pixels (default 1..25) or, with ``relative=True``, fractions of each
+    frame's shorter side (default: the toolkit's set for toolkit mode, 0.5..3 % for strict).
+    ``mode`` is ``"toolkit"`` (the published protocol, quirks included) or ``"strict"``; see
+    the module docstring. ``per_sequence=True`` also computes AP per sequence.
+    """
+    ranked = rank_matches(frames, thresholds, mode, relative)
+    keys, tp, summaries = ranked.keys, ranked.tp, dict(ranked.summaries)
+    conf_ends = ranked.block_ends
 
     def curve(idx: np.ndarray, n_gt: int) -> dict[float, float]:
-        # strict mode: a run of equal confidences is one operating point
         ends = None
-        if not toolkit and len(idx):
-            ends = np.flatnonzero(np.append(conf[idx][1:] != conf[idx][:-1], True))
+        if conf_ends is not None and len(idx):
+            # operating points of the subset: the last of its detections in each block
+            block = np.searchsorted(conf_ends, idx)
+            ends = np.flatnonzero(np.append(block[1:] != block[:-1], True))
         return {k: ap_from_ranked(tp[t, idx], n_gt, ends) for t, k in enumerate(keys)}
 
-    n_gt, n_pred = len(gts["xy"]), len(conf)
-    ap = curve(rank, n_gt)
+    n_gt, n_pred = int(ranked.n_gt_per_frame.sum()), tp.shape[1]
+    ap = curve(np.arange(n_pred), n_gt)
     if per_sequence:
         for code, (seq, s) in enumerate(list(summaries.items())):
             if s.evaluated:
-                s_ap = curve(rank[dets["seq"][rank] == code], s.n_gt)
+                s_ap = curve(np.flatnonzero(ranked.sequence == code), s.n_gt)
                 summaries[seq] = replace(s, ap=s_ap, lmap=float(np.mean(list(s_ap.values()))))
 
+    frames = ranked.frames
     return LapResult(
         mode=mode,
         relative=relative,
         thresholds=keys,
         ap=ap,
         lmap=float(np.mean(list(ap.values()))),
-        n_frames=len(evaluated),
+        n_frames=len(ranked.evaluated),
         n_gt=n_gt,
         n_pred=n_pred,
         n_frames_total=len(frames),
         n_gt_total=sum(len(f.gt) for f in frames),
         n_pred_total=sum(len(f.pred) for f in frames),
-        skipped_sequences=tuple(skipped),
+        skipped_sequences=ranked.skipped,
         sequences=summaries,
     )

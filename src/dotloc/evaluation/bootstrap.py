@@ -1,0 +1,203 @@
+"""Bootstrap intervals for L-mAP, and paired differences between models on one test split.
+
+Frames of a drone flight are not independent: neighbouring frames of one sequence show the same
+scene, people and altitude, so their errors move together. Resampling frames as if they were
+independent makes the interval too narrow. The default unit is therefore the **sequence** (a
+cluster bootstrap: draw sequences with replacement, keep all their frames), and **frames** only
+when the split has too few sequences for that (fewer than :data:`MIN_SEQUENCES`), which is
+said in the result (``unit``).
+
+Each replicate re-weights the evaluation instead of re-matching it: matching is per frame, so a
+frame drawn k times contributes its detections k times to the pooled ranking. With one
+operating point per run of tied detections this gives the L-AP of the resampled set exactly
+(a run of k copies of a true positive adds k recall steps at the same interpolated precision),
+and weights of 1 give :func:`~dotloc.evaluation.lap.evaluate_lap`'s value to the last digit.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from dotloc.errors import ConfigError, DataError
+from dotloc.evaluation.frames import Frame, sort_key
+from dotloc.evaluation.lap import Mode, RankedMatches, rank_matches
+
+Unit = Literal["auto", "sequence", "frame"]
+UNITS = ("auto", "sequence", "frame")
+#: With fewer sequences than this, ``unit="auto"`` resamples frames.
+MIN_SEQUENCES = 10
+#: Replicates scored at a time (bounds memory: chunk x detections float64 arrays).
+CHUNK = 64
+
+
+@dataclass(frozen=True)
+class Interval:
+    """A point estimate with its percentile bootstrap interval (same units as the estimate)."""
+
+    estimate: float
+    low: float
+    high: float
+    level: float
+    n_boot: int
+    unit: str
+    n_units: int
+
+    def as_dict(self) -> dict[str, object]:
+        """JSON-friendly: ``{"estimate", "ci": [low, high], "level", "n_boot", "unit", "n_units"}``."""
+        return {
+            "estimate": self.estimate,
+            "ci": [self.low, self.high],
+            "level": self.level,
+            "n_boot": self.n_boot,
+            "unit": self.unit,
+            "n_units": self.n_units,
+        }
+
+
+def _check(n_boot: int, level: float, unit: str) -> None:
+    if int(n_boot) < 1:
+        raise ConfigError(f"bootstrap n_boot must be >= 1, got {n_boot!r}")
+    if not 0.0 < float(level) < 1.0:
+        raise ConfigError(f"bootstrap level must be in (0, 1), e.g. 0.95; got {level!r}")
+    if unit not in UNITS:
+        raise ConfigError(f"bootstrap unit must be one of {UNITS}, got {unit!r}")
+
+
+def _unit_keys(frames: Sequence[Frame], unit: str) -> list[object]:
+    """The resampling unit of each frame: its sequence, or the frame itself."""
+    if unit == "sequence":
+        return [sort_key(f.sequence) for f in frames]
+    return [(sort_key(f.sequence), sort_key(f.frame)) for f in frames]
+
+
+def choose_unit(frames: Sequence[Frame], unit: Unit = "auto") -> str:
+    """``sequence`` or ``frame``: ``auto`` takes sequences when there are at least
+    :data:`MIN_SEQUENCES` of them, else frames."""
+    if unit != "auto":
+        return unit
+    n_seq = len({sort_key(f.sequence) for f in frames})
+    return "sequence" if n_seq >= MIN_SEQUENCES else "frame"
+
+
+def weighted_lmap(ranked: RankedMatches, frame_weights: np.ndarray) -> np.ndarray:
+    """L-mAP (percent) of each row of ``frame_weights`` (R, G): weights of the evaluated frames.
+
+    AP at each threshold is ``sum_i (w_i tp_i / n_gt) * max_{j >= i} precision_j`` over the
+    operating points of the pooled ranking, the VOC all-point area of the weighted curve.
+    """
+    w = np.asarray(frame_weights, dtype=np.float64)
+    if w.ndim != 2 or w.shape[1] != len(ranked.n_gt_per_frame):
+        raise DataError(f"frame_weights must be (R, {len(ranked.n_gt_per_frame)}); got {w.shape}.")
+    n_gt = w @ ranked.n_gt_per_frame  # (R,)
+    det_w = w[:, ranked.frame]  # (R, N)
+    total = np.cumsum(det_w, axis=1)
+    ends = ranked.block_ends
+    aps = np.zeros((w.shape[0], len(ranked.keys)))
+    if det_w.shape[1] == 0:
+        return aps.mean(axis=1)
+    for t in range(len(ranked.keys)):
+        tp = np.cumsum(det_w * ranked.tp[t], axis=1)
+        tp_at, total_at = (tp, total) if ends is None else (tp[:, ends], total[:, ends])
+        precision = tp_at / np.maximum(1.0, total_at)
+        interpolated = np.maximum.accumulate(precision[:, ::-1], axis=1)[:, ::-1]
+        gained = np.diff(tp_at, axis=1, prepend=0.0)
+        aps[:, t] = (gained * interpolated).sum(axis=1) / np.maximum(1.0, n_gt) * 100.0
+    return aps.mean(axis=1)
+
+
+def _draws(n_units: int, n_boot: int, rng: np.random.Generator) -> np.ndarray:
+    """(n_boot, n_units) counts: how often each unit is drawn in each replicate."""
+    picks = rng.integers(0, n_units, size=(n_boot, n_units))
+    return np.stack([np.bincount(row, minlength=n_units) for row in picks]).astype(np.float64)
+
+
+def _replicates(ranked: RankedMatches, unit_of_frame: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    out = np.empty(len(counts))
+    for start in range(0, len(counts), CHUNK):
+        block = counts[start : start + CHUNK]
+        out[start : start + CHUNK] = weighted_lmap(ranked, block[:, unit_of_frame])
+    return out
+
+
+def _percentiles(values: np.ndarray, level: float) -> tuple[float, float]:
+    alpha = (1.0 - level) / 2.0
+    low, high = np.quantile(values, [alpha, 1.0 - alpha])
+    return float(low), float(high)
+
+
+def lmap_interval(
+    frames: Iterable[Frame],
+    thresholds: Sequence[float] | None = None,
+    mode: Mode = "toolkit",
+    relative: bool = False,
+    unit: Unit = "auto",
+    n_boot: int = 1000,
+    level: float = 0.95,
+    seed: int = 0,
+) -> Interval:
+    """L-mAP with a percentile bootstrap interval, resampling sequences (or frames).
+
+    Units are drawn among all given frames' sequences (frames), so a sequence the toolkit skips
+    still counts as a draw that adds nothing, as it does in the evaluation itself.
+    """
+    _check(n_boot, level, unit)
+    frames = list(frames)
+    ranked = rank_matches(frames, thresholds, mode, relative)
+    chosen = choose_unit(list(ranked.frames), unit)
+    all_keys = sorted(set(_unit_keys(list(ranked.frames), chosen)), key=str)
+    index = {k: i for i, k in enumerate(all_keys)}
+    unit_of_frame = np.array([index[k] for k in _unit_keys(list(ranked.evaluated), chosen)], dtype=np.int64)
+    estimate = float(weighted_lmap(ranked, np.ones((1, len(ranked.evaluated))))[0])
+    counts = _draws(len(all_keys), int(n_boot), np.random.default_rng(seed))
+    values = _replicates(ranked, unit_of_frame, counts)
+    low, high = _percentiles(values, level)
+    return Interval(estimate, low, high, float(level), int(n_boot), chosen, len(all_keys))
+
+
+def paired_difference(
+    runs_a: Sequence[Iterable[Frame]],
+    runs_b: Sequence[Iterable[Frame]],
+    thresholds: Sequence[float] | None = None,
+    mode: Mode = "toolkit",
+    relative: bool = False,
+    unit: Unit = "auto",
+    n_boot: int = 1000,
+    level: float = 0.95,
+    seed: int = 0,
+) -> Interval:
+    """Mean L-mAP of ``runs_a`` minus mean L-mAP of ``runs_b``, with a paired bootstrap interval.
+
+    Every run is one model's predictions on the same test split (e.g. one run per seed). Each
+    replicate draws one resample of the split's units and scores every run on it, so the
+    difference keeps the pairing by image; seeds are pooled by averaging within each side.
+    The difference is significant at ``level`` when the interval excludes 0.
+    """
+    _check(n_boot, level, unit)
+    runs_a, runs_b = [list(r) for r in runs_a], [list(r) for r in runs_b]
+    if not runs_a or not runs_b:
+        raise DataError("paired_difference needs at least one run on each side.")
+    ranked = [rank_matches(r, thresholds, mode, relative) for r in (*runs_a, *runs_b)]
+    keys_of = [set(_unit_keys(list(r.frames), "frame")) for r in ranked]
+    if any(k != keys_of[0] for k in keys_of):
+        raise DataError(
+            "paired_difference: the runs were not evaluated on the same frames; pair runs of "
+            "one test split (same dataset, split and styles)."
+        )
+    chosen = choose_unit(list(ranked[0].frames), unit)
+    all_keys = sorted(set(_unit_keys(list(ranked[0].frames), chosen)), key=str)
+    index = {k: i for i, k in enumerate(all_keys)}
+    counts = _draws(len(all_keys), int(n_boot), np.random.default_rng(seed))
+    ones = np.ones((1, len(all_keys)))
+    side = np.zeros((2, n_boot))
+    point = np.zeros(2)
+    for i, r in enumerate(ranked):
+        unit_of_frame = np.array([index[k] for k in _unit_keys(list(r.evaluated), chosen)], dtype=np.int64)
+        s, n = (0, len(runs_a)) if i < len(runs_a) else (1, len(runs_b))
+        side[s] += _replicates(r, unit_of_frame, counts) / n
+        point[s] += _replicates(r, unit_of_frame, ones)[0] / n
+    low, high = _percentiles(side[0] - side[1], level)
+    return Interval(float(point[0] - point[1]), low, high, float(level), int(n_boot), chosen, len(all_keys))
