@@ -1,0 +1,53 @@
+"""Runs grouped by configuration minus seed; mean, std and t intervals over seeds."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from dotloc.errors import ConfigError
+from dotloc.reporting.seed_groups import flatten, group_runs, matches, summarise
+
+
+def _cfg(seed: int, loss: str = "pdl", pd: bool = True, out: str = "/tmp/a") -> dict:
+    return {"seed": seed, "loss": {"name": loss}, "pd": pd, "paths": {"output_dir": out},
+            "data": {"num_workers": seed, "train_crop": [512, 256]}, "experiment_name": f"x{seed}"}
+
+
+def test_groups_ignore_seed_and_bookkeeping() -> None:
+    configs = [_cfg(1), _cfg(2, out="/tmp/b"), _cfg(1, loss="mse"), _cfg(3), _cfg(2, loss="mse", pd=False)]
+    groups = group_runs(configs)
+    assert [g.members for g in groups] == [[0, 1, 3], [2], [4]]
+    assert [g.label for g in groups] == ["loss.name=pdl pd=true", "loss.name=mse pd=true", "loss.name=mse pd=false"]
+    assert group_runs([_cfg(1), _cfg(2)])[0].label == "all runs"
+
+
+def test_flatten_keeps_lists() -> None:
+    assert flatten({"a": {"b": 1, "c": [1, 2]}, "d": {}}) == {"a.b": 1, "a.c": [1, 2], "d": {}}
+
+
+def test_selector() -> None:
+    flat = group_runs([_cfg(1)])[0].config
+    assert matches(flat, "loss.name=pdl pd=true") and matches(_cfg(5), "pd=True")
+    assert not matches(flat, "loss.name=mse") and not matches(flat, "missing=1")
+    with pytest.raises(ConfigError, match="key=value"):
+        matches(flat, "pd")
+
+
+def test_t_interval_by_hand() -> None:
+    s = summarise([50.0, 52.0, 57.0])
+    assert s.mean == pytest.approx(53.0) and s.std == pytest.approx(math.sqrt(13.0))
+    half = 4.302652729911275 * math.sqrt(13.0) / math.sqrt(3)  # t(0.975, df=2)
+    assert (s.ci_low, s.ci_high) == (pytest.approx(53.0 - half), pytest.approx(53.0 + half))
+    assert s.text() == f"53.0 ± {half:.1f} (n=3)"
+
+
+def test_one_seed_has_no_spread_and_identical_seeds_zero_width() -> None:
+    one = summarise([58.0])
+    assert one.n == 1 and math.isnan(one.std) and one.text() == "58.0 (n=1)"
+    same = summarise([58.0, 58.0])
+    assert same.ci_low == same.ci_high == 58.0
+    assert summarise([]).text() == "-"
+    with pytest.raises(ConfigError, match="level"):
+        summarise([1.0, 2.0], level=95)
