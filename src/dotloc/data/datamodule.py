@@ -18,21 +18,17 @@ from torch.utils.data import DataLoader, Dataset
 
 from dotloc.data.augment import AugmentConfig, build_augmentation
 from dotloc.data.collate import collate_samples
-from dotloc.data.dronecrowd import N_FOLDS, DroneCrowdDataset
-from dotloc.data.dronecrowd import missing_root_message as dronecrowd_missing
 from dotloc.data.folder import ImageFolderDataset
 from dotloc.data.frames import SIZE_MISMATCH
 from dotloc.data.issues import IssueLog
 from dotloc.data.mosaic import MosaicConfig, MosaicDataset
 from dotloc.data.network_input import PAD_MODES, Normalizer, normalize_batch
 from dotloc.data.pipeline import ON_ERROR, DotDataset
+from dotloc.data.registry import DATASETS, DatasetSpec, ReadOptions, get_dataset
 from dotloc.data.seeding import EpochSampler
-from dotloc.data.stats import DATASET_STATS
-from dotloc.data.upcount import UpCountDataset
-from dotloc.data.upcount import missing_root_message as upcount_missing
 from dotloc.errors import ConfigError, DataError
 
-DATASETS = ("upcount", "dronecrowd", "synthetic")
+__all__ = ["DATASETS", "DotDataModule"]
 _STAGE_SPLITS = {
     "fit": ("train", "val"),
     "validate": ("val",),
@@ -60,11 +56,12 @@ def _pair(value: Any, option: str) -> tuple[int, int]:
 
 
 class DotDataModule(LightningDataModule):
-    """Loaders of UP-COUNT, DroneCrowd or the synthetic set for dot localisation.
+    """Loaders of one dataset of :mod:`dotloc.data.registry` for dot localisation.
 
     Args:
-        dataset: ``upcount``, ``dronecrowd`` or ``synthetic`` (UP-COUNT layout, generated into
-            ``root`` by :func:`dotloc.data.synthetic.ensure_synthetic` from ``synthetic``).
+        dataset: a registered name: ``upcount``, ``dronecrowd``, ``synthetic`` (UP-COUNT
+            layout, generated into ``root`` by :func:`dotloc.data.synthetic.ensure_synthetic`
+            from ``synthetic``) or ``points_csv`` (a folder of images + points.csv).
         root: the dataset folder.
         image_size: network input (w, h), e.g. (3840, 2176).
         mask_size: target mask (w, h), e.g. (960, 544); ``image_size / mask_size`` is the factor.
@@ -119,10 +116,7 @@ class DotDataModule(LightningDataModule):
         test_styles: str = "in_style",
     ) -> None:
         super().__init__()
-        if dataset not in DATASETS:
-            raise ConfigError(
-                f"data.dataset: unknown dataset {dataset!r}; choose one of {DATASETS}"
-            )
+        spec = get_dataset(dataset)  # raises a ConfigError naming the known datasets
         if pad_mode not in PAD_MODES:
             raise ConfigError(f"data.pad_mode: got {pad_mode!r}; choose one of {PAD_MODES}")
         if on_error not in ON_ERROR:
@@ -131,10 +125,13 @@ class DotDataModule(LightningDataModule):
             raise ConfigError(
                 f"data.on_size_mismatch: got {on_size_mismatch!r}; choose one of {SIZE_MISMATCH}"
             )
-        if fold not in (None, -1) and fold not in range(N_FOLDS):
-            raise ConfigError(
-                f"data.fold: got {fold!r}; use 0..{N_FOLDS - 1}, or null for the official split"
-            )
+        if fold not in (None, -1):
+            spec.check_fold(fold)
+            if fold not in range(spec.folds):
+                raise ConfigError(
+                    f"data.fold: got {fold!r}; use 0..{spec.folds - 1}, or null for the "
+                    "official split"
+                )
         if not isinstance(train_every_nth, int) or train_every_nth < 1:
             raise ConfigError(f"data.train_every_nth: got {train_every_nth!r}; use an integer >= 1")
         if (mean is None) != (std is None):
@@ -200,32 +197,32 @@ class DotDataModule(LightningDataModule):
         """RGB std in 0..1 used for normalisation."""
         return self._resolve_stats()[1]
 
+    @property
+    def spec(self) -> DatasetSpec:
+        """The dataset's layout (:mod:`dotloc.data.registry`)."""
+        return get_dataset(self.dataset)
+
     def _resolve_stats(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
         if self._stats is None:
-            if self.dataset == "synthetic":
-                from dotloc.data.synthetic import read_stats
-
-                self._stats = tuple(tuple(map(float, v)) for v in read_stats(self._data_root()))
-            else:
-                self._stats = DATASET_STATS[self.dataset]
+            spec = self.spec
+            root = self._data_root() if spec.stats_of is not None else self.root
+            self._stats = spec.normalization(root)
         return self._stats
 
     def _data_root(self) -> Path:
         """The folder the readers read (generating the synthetic set first when needed)."""
-        if self.dataset == "synthetic":
-            from dotloc.data.synthetic import ensure_synthetic
-
-            return Path(ensure_synthetic(self.root, self.synthetic))
+        spec = self.spec
+        if spec.prepare is not None:
+            return Path(spec.prepare(self.root, self.synthetic))
         if not self.root.is_dir():
-            message = upcount_missing if self.dataset == "upcount" else dronecrowd_missing
-            raise DataError(message(self.root))
+            raise DataError(spec.missing_root(self.root))
         return self.root
 
     # ---- Lightning hooks --------------------------------------------------------------------
 
     def prepare_data(self) -> None:
         """Generate the synthetic set (once, on the main process); real sets are checked in setup."""
-        if self.dataset == "synthetic":
+        if self.spec.prepare is not None:
             self._data_root()
 
     def setup(self, stage: str | None = None) -> None:
@@ -244,10 +241,7 @@ class DotDataModule(LightningDataModule):
                 self.datasets[split] = self.build_dataset(split)
             if len(self.datasets[split]) > 0:
                 continue
-            if self.dataset == "dronecrowd":
-                source = f"DroneCrowd at {self.root} (data.fold={self.fold})"
-            else:
-                source = f"{self._data_root() / f'{split}.txt'}"
+            source = self.spec.split_source(self._data_root(), self.split_file(split), self.fold)
             limit = self._limit(split)
             why = f" data.max_samples={limit} keeps none." if limit is not None and limit < 1 else ""
             role = _SPLIT_ROLE.get(split, "")
@@ -286,10 +280,9 @@ class DotDataModule(LightningDataModule):
     def split_file(self, split: str) -> str:
         """The split the dataset's files call ``split``: ``test`` is ``test_held_out`` for the
         synthetic set with ``test_styles=held_out``, every other split is itself."""
-        if split == "test" and self.dataset == "synthetic":
-            from dotloc.data.synthetic import split_for_test_styles
-
-            return split_for_test_styles(self.test_styles)
+        test_split = self.spec.test_split
+        if split == "test" and test_split is not None:
+            return test_split(self.test_styles)
         return split
 
     def _reader(self, split: str, issues: IssueLog) -> Dataset:
@@ -298,33 +291,18 @@ class DotDataModule(LightningDataModule):
             if self.predict_path is None:
                 raise ConfigError("data.predict_path: set it to a folder, glob or file of images")
             return ImageFolderDataset(self.predict_path, limit)
-        every_nth = self.train_every_nth if split == "train" else 1
-        root = self._data_root()
-        if self.dataset == "dronecrowd":
-            return DroneCrowdDataset(
-                root,
-                split,
-                self.fold,
-                every_nth,
-                self.frame_size,
-                self.on_size_mismatch,
-                self.on_error,
-                limit,
-                issues,
-            )
-        if self.fold is not None:
-            raise ConfigError(f"data.fold: folds exist for DroneCrowd only, not {self.dataset}")
-        return UpCountDataset(
-            root,
-            self.split_file(split),
-            self.frame_size,
-            self.on_size_mismatch,
-            self.on_error,
-            limit,
-            issues,
-            name=self.dataset,
-            every_nth=every_nth,
+        spec = self.spec
+        spec.check_fold(self.fold)
+        options = ReadOptions(
+            fold=self.fold,
+            every_nth=self.train_every_nth if split == "train" else 1,
+            frame_size=self.frame_size,
+            on_size_mismatch=self.on_size_mismatch,
+            on_error=self.on_error,
+            max_samples=limit,
+            issues=issues,
         )
+        return spec.read(self._data_root(), self.split_file(split), options)
 
     def _loader(self, split: str, shuffle: bool) -> DataLoader:
         if split not in self.datasets:  # used without a Trainer, or setup() skipped
@@ -405,10 +383,9 @@ class DotDataModule(LightningDataModule):
 
 def _test_styles(dataset: str, test_styles: str) -> str:
     """``data.test_styles`` checked: any of the synthetic set's, ``in_style`` for real sets."""
-    if dataset == "synthetic":
-        from dotloc.data.synthetic import split_for_test_styles
-
-        split_for_test_styles(test_styles)  # raises a ConfigError naming the choices
+    test_split = get_dataset(dataset).test_split
+    if test_split is not None:
+        test_split(test_styles)  # raises a ConfigError naming the choices
     elif test_styles != "in_style":
         raise ConfigError(
             f"data.test_styles={test_styles!r}: style families exist in the synthetic set only; "

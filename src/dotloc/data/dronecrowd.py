@@ -16,9 +16,10 @@ from __future__ import annotations
 import random
 import re
 from collections import deque
+from collections.abc import Callable
 from pathlib import Path
 
-from dotloc.data.frames import FrameDataset, FrameRecord, number_sequences
+from dotloc.data.frames import FrameDataset, FrameLabels, FrameRecord, number_sequences
 from dotloc.data.issues import IssueLog
 from dotloc.data.labels import read_mat_points
 from dotloc.data.upcount import report_problems
@@ -49,6 +50,37 @@ def _folder_images(root: Path, folder: str) -> list[Path]:
     if not images.is_dir():
         raise DataError(missing_root_message(root) + f"\n(missing folder: {images})")
     return sorted(images.glob("img*.jpg"))
+
+
+def parse_stem(stem: str) -> tuple[str, int]:
+    """(clip, frame) of a DroneCrowd image stem, e.g. ``img011042`` -> ("011", 42).
+
+    Raises:
+        ValueError: the stem is not ``img<SSS><FFF>``.
+    """
+    match = _NAME.match(stem)
+    if match is None:
+        raise ValueError(f"{stem!r} is not img<SSS><FFF>")
+    return match.group(1), int(match.group(2))
+
+
+def _select(files: list[Path], stem_of: Callable[[Path], str], split: str, fold: int) -> list[Path]:
+    """The files of the authors' fold ``fold`` of ``split`` among those of all three folders;
+    names off the pattern stay in, for the caller to report."""
+    clips = sorted({_NAME.match(stem_of(p)).group(1) for p in files if _NAME.match(stem_of(p))})
+    keep = set(fold_clips(clips, fold)[split])
+    return [p for p in files if not _NAME.match(stem_of(p)) or stem_of(p)[3:6] in keep]
+
+
+def _split_files(
+    root: Path, split: str, fold: int | None, folder_files: Callable[[Path, str], list[Path]],
+    stem_of: Callable[[Path], str],
+) -> list[Path]:
+    """The files (images or GT) of ``split``: its own folder, or the fold over all three."""
+    if fold is None or fold == -1:
+        return folder_files(root, split)
+    every = [p for folder in SPLITS for p in folder_files(root, folder)]
+    return _select(every, stem_of, split, fold)
 
 
 def fold_clips(clips: list[str], fold: int) -> dict[str, list[str]]:
@@ -93,14 +125,7 @@ def dronecrowd_records(
         raise ConfigError(f"data.train_every_nth: got {every_nth!r}; use an integer >= 1")
     if not root.is_dir():
         raise DataError(missing_root_message(root))
-    if fold is None or fold == -1:
-        images = _folder_images(root, split)
-    else:
-        every = [p for folder in SPLITS for p in _folder_images(root, folder)]
-        clips = fold_clips(sorted({p.stem[3:6] for p in every if _NAME.match(p.stem)}), fold)
-        keep = set(clips[split])
-        # names off the pattern go on, to be reported below
-        images = [p for p in every if not _NAME.match(p.stem) or p.stem[3:6] in keep]
+    images = _split_files(root, split, fold, _folder_images, lambda p: p.stem)
     images = sorted(images, key=str)[::every_nth]
     problems: list[str] = []
     records: list[FrameRecord] = []
@@ -116,6 +141,44 @@ def dronecrowd_records(
         records.append(FrameRecord(image, labels, match.group(1), 0, int(match.group(2))))
     report_problems(problems, on_error, f"DroneCrowd {split}")
     return number_sequences(records)
+
+
+def _gt_files(root: Path, folder: str) -> list[Path]:
+    gt_dir = root / f"{folder}_data" / "ground_truth"
+    if not gt_dir.is_dir():
+        raise DataError(missing_root_message(root) + f"\n(missing folder: {gt_dir})")
+    return sorted(gt_dir.glob("GT_img*.mat"))
+
+
+def dronecrowd_labels(root: str | Path, split: str, fold: int | None = None) -> list[FrameLabels]:
+    """The labels-only mode of :func:`dronecrowd_records`: the split's ``GT_img*.mat`` files
+    (official folder or the authors' fold), read as written, without looking at the images.
+
+    Raises:
+        DataError: a folder is missing, a file is off the pattern or unreadable, or the split
+            holds no ground-truth file (the message names it).
+    """
+    root = Path(root)
+    if not root.is_dir():
+        raise DataError(missing_root_message(root))
+    fold = None if fold is None else int(fold)
+    files = _split_files(root, split, fold, _gt_files, lambda p: p.stem[3:])
+    frames: list[FrameLabels] = []
+    for path in files:
+        match = _NAME.match(path.stem[3:])
+        if match is None:
+            raise DataError(
+                f"{path}: DroneCrowd ground-truth files are named GT_img<SSS><FFF>.mat "
+                "(clip, frame)."
+            )
+        frames.append(
+            FrameLabels(path.stem[3:], match.group(1), int(match.group(2)), read_mat_points(path))
+        )
+    if not frames:
+        raise DataError(
+            f"No GT_img*.mat files for the {split} split under {root}; nothing to evaluate."
+        )
+    return frames
 
 
 class DroneCrowdDataset(FrameDataset):

@@ -1,4 +1,4 @@
-"""The reader shared by both datasets: one record per frame in, one raw sample out.
+"""The reader shared by every dataset layout: one record per frame in, one raw sample out.
 
 A raw sample is a dict:
 
@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -35,7 +35,11 @@ FAR_OUTSIDE_PX = 2.0  # datasets.md: points may fall outside the frame "by a pix
 
 @dataclass(frozen=True)
 class FrameRecord:
-    """Where one frame and its labels live, and what its name says about it."""
+    """Where one frame and its labels live, and what its name says about it.
+
+    ``labels`` is the frame's label file; a layout that keeps all labels in one file (the
+    folder + CSV dataset) gives the frame's ``points`` instead (None: read ``labels``).
+    """
 
     image: Path
     labels: Path | None
@@ -43,6 +47,7 @@ class FrameRecord:
     sequence_id: int
     frame: int
     altitude: float = math.nan
+    points: np.ndarray | None = field(default=None, compare=False, repr=False)
 
     @property
     def stem(self) -> str:
@@ -50,13 +55,21 @@ class FrameRecord:
         return self.image.stem
 
 
+@dataclass(frozen=True)
+class FrameLabels:
+    """One labelled frame without its image (the readers' labels-only mode, for evaluation):
+    the image stem, what the layout says about it, and its points as labelled (not clipped)."""
+
+    stem: str
+    sequence: str
+    frame: int
+    points: np.ndarray = field(compare=False, repr=False)
+
+
 def number_sequences(records: Sequence[FrameRecord]) -> list[FrameRecord]:
     """Give each record the index of its sequence in the sorted list of the records' sequences."""
     ids = {name: i for i, name in enumerate(sorted({r.sequence for r in records}))}
-    return [
-        FrameRecord(r.image, r.labels, r.sequence, ids[r.sequence], r.frame, r.altitude)
-        for r in records
-    ]
+    return [replace(r, sequence_id=ids[r.sequence]) for r in records]
 
 
 class FrameDataset(Dataset):
@@ -119,10 +132,13 @@ class FrameDataset(Dataset):
 
     def _points(self, record: FrameRecord, width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
         """The label file's points as written, and clipped to the frame."""
-        if record.labels is None:
+        if record.points is not None:
+            labels = np.asarray(record.points, dtype=np.float32).reshape(-1, 2)
+        elif record.labels is None:
             empty = np.zeros((0, 2), dtype=np.float32)
             return empty, empty
-        labels = self.read_labels(record.labels)
+        else:
+            labels = self.read_labels(record.labels)
         points, outside, farthest = clip_points(labels, width, height)
         if outside:
             self.issues.add("clipped_points", outside)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from dotloc.data.frames import FrameDataset, FrameRecord, number_sequences
+from dotloc.data.frames import FrameDataset, FrameLabels, FrameRecord, number_sequences
 from dotloc.data.images import IMAGE_SUFFIXES
 from dotloc.data.issues import IssueLog, warn
 from dotloc.data.labels import parse_number, read_points
@@ -39,22 +39,55 @@ def missing_root_message(root: Path) -> str:
     )
 
 
+def split_stem(stem: str) -> tuple[str, int, float]:
+    """``<seq>__<frame>__<altitude>`` -> (sequence, frame, altitude in metres).
+
+    Raises:
+        ValueError: the stem does not follow the pattern (numbers are read strictly:
+            ``int()`` and ``float()`` would also take ``1_2``, ``nan`` and non-ASCII digits).
+    """
+    parts = stem.split("__")
+    if len(parts) != 3 or not (parts[1].isascii() and parts[1].isdigit()):
+        raise ValueError(f"{stem!r} is not <seq>__<frame>__<altitude>")
+    return parts[0], int(parts[1]), parse_number(parts[2])
+
+
+def parse_stem(stem: str) -> tuple[str, int]:
+    """(sequence, frame) of an UP-COUNT image stem, e.g. ``0007__0012__61.5`` -> ("0007", 12).
+
+    Raises:
+        ValueError: the stem does not follow the pattern.
+    """
+    sequence, frame, _ = split_stem(stem)
+    return sequence, frame
+
+
 def parse_name(path: Path) -> tuple[str, int, float]:
     """``<seq>__<frame>__<altitude>`` -> (sequence, frame, altitude in metres).
 
     Raises:
         DataError: the name does not follow the pattern, naming the file.
     """
-    parts = path.stem.split("__")
     try:
-        if len(parts) != 3 or not (parts[1].isascii() and parts[1].isdigit()):
-            raise ValueError  # int() and float() also take "1_2", "nan", non-ASCII digits
-        return parts[0], int(parts[1]), parse_number(parts[2])
+        return split_stem(path.stem)
     except ValueError:
         raise DataError(
             f"{path}: UP-COUNT image names are <seq>__<frame>__<altitude>{path.suffix} "
             "(e.g. 0007__0012__61.5.jpg), with the altitude in metres"
         ) from None
+
+
+def split_sequences(split_file: Path) -> list[tuple[int, str]]:
+    """(line number, sequence) of each sequence a split file lists, blank lines and repeats
+    left out; both modes of the reader (images and labels-only) read the split files here."""
+    pairs: list[tuple[int, str]] = []
+    seen: set[str] = set()
+    for number, line in enumerate(split_file.read_text(encoding="utf-8-sig").splitlines(), start=1):
+        sequence = line.strip()
+        if sequence and sequence not in seen:
+            seen.add(sequence)
+            pairs.append((number, sequence))
+    return pairs
 
 
 def upcount_records(root: str | Path, split: str, on_error: str = "raise") -> list[FrameRecord]:
@@ -79,12 +112,7 @@ def upcount_records(root: str | Path, split: str, on_error: str = "raise") -> li
         )
     problems: list[str] = []
     records: list[FrameRecord] = []
-    seen: set[str] = set()
-    for number, line in enumerate(split_file.read_text(encoding="utf-8-sig").splitlines(), start=1):
-        sequence = line.strip()
-        if not sequence or sequence in seen:
-            continue
-        seen.add(sequence)
+    for number, sequence in split_sequences(split_file):
         folder = root / "images" / sequence
         if not folder.is_dir():
             problems.append(
@@ -111,6 +139,46 @@ def upcount_records(root: str | Path, split: str, on_error: str = "raise") -> li
     report_problems(problems, on_error, f"UP-COUNT {split}")
     records.sort(key=lambda r: (r.sequence, r.frame, r.stem))
     return number_sequences(records)
+
+
+def upcount_labels(root: str | Path, split: str, name: str = "upcount") -> list[FrameLabels]:
+    """The labels-only mode of :func:`upcount_records`: every label file of the split's
+    sequences (``labels/<seq>/*.txt``), read as written, without looking at the images.
+
+    Args:
+        root: the dataset folder (it must exist: the caller names the dataset when it does not).
+        split: ``train``, ``val``, ``test`` (or ``test_held_out``).
+        name: the dataset, for messages (``synthetic`` is read here too).
+
+    Raises:
+        DataError: the split file, a sequence's label folder or a label file is missing or
+            malformed, or the split lists no sequences (the message names it).
+    """
+    root = Path(root)
+    split_file = root / f"{split}.txt"
+    if not split_file.is_file():
+        raise DataError(
+            f"Split file {split_file} not found; an {name} root holds train.txt, val.txt and "
+            f"test.txt (one sequence per line) and labels/<seq>/<stem>.txt."
+        )
+    frames: list[FrameLabels] = []
+    for number, sequence in split_sequences(split_file):
+        folder = root / "labels" / sequence
+        if not folder.is_dir():
+            raise DataError(
+                f"{split_file}, line {number}: sequence {sequence!r} has no label folder {folder}."
+            )
+        files = sorted(folder.glob("*.txt"))
+        if not files:
+            raise DataError(
+                f"{split_file}, line {number}: label folder {folder} holds no .txt label files."
+            )
+        for path in files:
+            _, frame, _ = parse_name(path)
+            frames.append(FrameLabels(path.stem, sequence, frame, read_points(path)))
+    if not frames:
+        raise DataError(f"{split_file} lists no sequences; nothing to evaluate.")
+    return frames
 
 
 def report_problems(problems: list[str], on_error: str, what: str) -> None:

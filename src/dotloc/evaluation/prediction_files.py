@@ -13,7 +13,6 @@ that repeat a pixel are kept (the toolkit counts them) with a warning naming the
 from __future__ import annotations
 
 import os
-import re
 import warnings
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
@@ -23,6 +22,7 @@ from typing import Literal
 import numpy as np
 
 from dotloc.data.labels import parse_number, warn_duplicates
+from dotloc.data.registry import parse_frame_name
 from dotloc.errors import ConfigError, DataError
 from dotloc.evaluation.frames import Frame, Key
 
@@ -31,8 +31,20 @@ Missing = Literal["error", "empty", "skip"]
 MISSING_POLICIES = ("error", "empty", "skip")
 PREDICTION_SUFFIX = "_loc.txt"
 
-_UPCOUNT_STEM = re.compile(r"^(?P<seq>[^_]+)__(?P<frame>[0-9]+)__(?P<alt>[^_]+)$")
-_DRONECROWD_STEM = re.compile(r"^img(?P<seq>[0-9]{3})(?P<frame>[0-9]{3})$")
+__all__ = [  # parse_frame_name is the data registry's, re-exported for load_frames' callers
+    "MISSING_POLICIES",
+    "PREDICTION_SUFFIX",
+    "LoadReport",
+    "load_frames",
+    "parse_frame_name",
+    "prediction_path",
+    "read_label_file",
+    "read_label_tree",
+    "read_point_file",
+    "read_prediction_file",
+    "write_prediction_dir",
+    "write_prediction_file",
+]
 
 
 def read_point_file(
@@ -117,19 +129,6 @@ def write_prediction_dir(pred_dir: PathLike, predictions: Mapping[str, np.ndarra
     return [
         write_prediction_file(prediction_path(pred_dir, stem), p) for stem, p in predictions.items()
     ]
-
-
-def parse_frame_name(stem: str) -> tuple[str, int]:
-    """(sequence, frame) of an image stem: UP-COUNT ``0007__0012__61.5`` -> ("0007", 12),
-    DroneCrowd ``img011042`` -> ("011", 42)."""
-    m = _UPCOUNT_STEM.match(stem) or _DRONECROWD_STEM.match(stem)
-    if m is None:
-        raise DataError(
-            f"Cannot tell sequence and frame from the image name {stem!r}; expected "
-            "'<seq>__<frame>__<altitude>' (UP-COUNT) or 'img<SSS><FFF>' (DroneCrowd), "
-            "or pass parse_name=... to say how."
-        )
-    return m.group("seq"), int(m.group("frame"))
 
 
 @dataclass

@@ -5,11 +5,12 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from dotloc.data.registry import DATASETS, get_dataset
 from dotloc.errors import ConfigError, DataError
 from dotloc.tracking.dronecrowd import read_dronecrowd_root
 from dotloc.tracking.mot import TrackSet, list_sequences, read_gt_root
 
-DATASETS = ("upcount", "dronecrowd", "synthetic")
+__all__ = ["DATASETS", "load_ground_truth", "mot_root_of"]
 
 
 def _split_list(root: Path, split: str | None) -> list[str] | None:
@@ -56,10 +57,15 @@ def load_ground_truth(
         raise ConfigError(
             "no ground truth: give gt=<folder of <seq>/gt/gt.txt> or data=<dataset> data.root=..."
         )
-    if dataset not in DATASETS:
-        raise ConfigError(f"tracking ground truth of dataset {dataset!r} unknown; use {DATASETS}.")
+    tracking = get_dataset(dataset).tracking if dataset in DATASETS else None
+    if tracking is None:
+        having = tuple(name for name in DATASETS if get_dataset(name).tracking)
+        raise ConfigError(
+            f"tracking ground truth of dataset {dataset!r} unknown; use {having}, or give "
+            "gt=<folder of <seq>/gt/gt.txt>."
+        )
     root = Path(root)
-    if dataset == "dronecrowd":
+    if tracking == "dronecrowd":
         folder = root / f"{split}_data" if split and (root / f"{split}_data").is_dir() else root
         return read_dronecrowd_root(folder, sequences)
     mot = mot_root_of(dataset, root, split)

@@ -1,0 +1,3 @@
+# Test on another dataset than the training one (cross-dataset evaluation).
+defaults:
+  - /data/points_csv@_here_
