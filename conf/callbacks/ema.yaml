@@ -3,5 +3,5 @@
 #   python src/train.py experiment=quickstart 'callbacks=[default,ema]'
 ema:
   _target_: dotloc.training.ema.EMAWeightAveraging
-  decay: 0.999          # per optimiser step; the quickstart takes 500 steps an epoch at batch 8
-  start_step: 100
+  decay: 0.999          # per optimiser step: an average over ~1000 steps (set it for the run's length)
+  start_step: 100       # steps before the first update (which copies the weights)

@@ -13,3 +13,10 @@ tags: [quickstart, stable_recipe]
 scheduler:
   name: warmup_cosine
   warmup_epochs: 1
+callbacks:
+  ema:
+    # The quickstart's epochs are 24 steps (192 frames, batch 8), 960 in all: an average over
+    # ~33 steps (half-life ~1 epoch). The default 0.999 would still hold 40 % of the weights of
+    # step 100 at the end, before the network has learned anything.
+    decay: 0.97
+    start_step: 48

@@ -101,4 +101,5 @@ def test_stable_recipe_experiment(tmp_path: Path) -> None:
     cfg = compose_train([*tiny_overrides(tmp_path, tmp_path / "run"), "experiment=quickstart_stable"], tmp_path / "run")
     assert cfg.scheduler.name == "warmup_cosine" and cfg.scheduler.warmup_epochs == 1
     assert cfg.callbacks.ema._target_.endswith("EMAWeightAveraging")
+    assert cfg.callbacks.ema.decay == 0.97  # sized for the quickstart's 960 steps
     assert cfg.data.train_crop == [512, 256]  # the rest is the quickstart
