@@ -1,37 +1,23 @@
-"""Fixtures of the inference tests: an exact "peak" model and a tiny real Dot network."""
+"""Fixtures of the inference tests: a tiny real Dot network and its checkpoint.
+
+The stand-in ``peak_model`` and the dot helpers are the shared ones of tests/conftest.py.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
-import torch
-from dot_helpers import PeakModel
 from torch import nn
 
-import dotloc
 from dotloc.checkpoint import save_model_checkpoint
-
-NORMALIZATION = {"mean": [0.4, 0.45, 0.5], "std": [0.25, 0.2, 0.22]}
-
-
-@pytest.fixture
-def peak_model() -> PeakModel:
-    return PeakModel(factor=4).eval()
+from tests.conftest import NORMALIZATION, spread_dot_model
 
 
 @pytest.fixture(scope="session")
 def tiny_model() -> nn.Module:
-    torch.manual_seed(0)
-    model = dotloc.build_model("resnet18", stem="pd", factor=4).eval()
-    model.set_normalization(NORMALIZATION["mean"], NORMALIZATION["std"])
-    # At random init the logits are nearly flat (std ~1e-4), so peaks would hinge on ties;
-    # scale the main head so they spread like a trained model's (std ~2).
-    head = model.segmentation_head[0][0]
-    with torch.no_grad():
-        probe = model(torch.randn(2, 3, 128, 128, generator=torch.Generator().manual_seed(0)))[0]
-        head.weight *= 2.0 / float(probe.std())
-    return model
+    """A random resnet18 / PD / f = 4 network whose logits spread like a trained model's."""
+    return spread_dot_model()
 
 
 @pytest.fixture(scope="session")

@@ -12,12 +12,12 @@ import numpy as np
 import onnx
 import pytest
 import torch
-from dot_helpers import sorted_xy
 from omegaconf import OmegaConf
 
 from dotloc.errors import CheckpointError, ConfigError, DataError
 from dotloc.inference import OnnxDotModel, export_onnx, predict_points, read_metadata
 from dotloc.inference.onnx_export import training_size
+from tests.conftest import sorted_xy
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
-from dot_helpers import dot_image, expected_points, sorted_xy
 
 import dotloc.inference
 from dotloc.errors import ConfigError, DataError
 from dotloc.inference import predict_points
 from dotloc.point_extraction import extract_points
+from tests.conftest import dot_image, expected_points, sorted_xy
 
 
 def test_points_are_float32_arrays_in_frame_pixels_sorted_by_confidence(peak_model) -> None:

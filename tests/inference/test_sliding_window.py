@@ -7,13 +7,13 @@ import math
 import numpy as np
 import pytest
 import torch
-from dot_helpers import dot_image, expected_points, sorted_xy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dotloc.errors import ConfigError
 from dotloc.inference import merge_tile_points, predict_points, tile_grid
 from dotloc.inference.sliding_window import overlap_pixels
+from tests.conftest import dot_image, expected_points, sorted_xy
 
 
 def test_paper_4k_grid_is_sixteen_960x540_tiles() -> None:

@@ -5,26 +5,18 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-import torch
 
-import dotloc
 from dotloc.checkpoint import save_model_checkpoint
 from dotloc.data.synthetic import render_video, write_video
+from tests.conftest import NORMALIZATION, spread_dot_model
 
-NORMALIZATION = {"mean": [0.4, 0.45, 0.5], "std": [0.25, 0.2, 0.22]}
 CKPT_THRESHOLD = 0.6
 
 
 @pytest.fixture(scope="session")
 def tiny_checkpoint(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A random resnet18 / PD / f=4 checkpoint whose logits spread like a trained model's."""
-    torch.manual_seed(0)
-    model = dotloc.build_model("resnet18", stem="pd", factor=4).eval()
-    model.set_normalization(NORMALIZATION["mean"], NORMALIZATION["std"])
-    head = model.segmentation_head[0][0]
-    with torch.no_grad():
-        probe = model(torch.randn(2, 3, 128, 128, generator=torch.Generator().manual_seed(0)))[0]
-        head.weight *= 2.0 / float(probe.std())
+    model = spread_dot_model()
     path = tmp_path_factory.mktemp("ckpt") / "tiny.ckpt"
     save_model_checkpoint(
         path, model, NORMALIZATION, extra={"extraction": {"threshold": CKPT_THRESHOLD}}

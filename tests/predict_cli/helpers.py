@@ -1,4 +1,7 @@
-"""Helpers of the predict tests: an exact stand-in network, dot images, an oracle detector."""
+"""Helpers of the predict tests: image files, an oracle detector, a stand-in ONNX graph.
+
+The stand-in network (``PeakModel``) and the dot helpers are the shared ones of tests/conftest.py.
+"""
 
 from __future__ import annotations
 
@@ -6,61 +9,6 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import torch
-import torch.nn.functional as F
-from torch import nn
-
-
-class BrightCellModel(nn.Module):
-    """A stand-in Dot network: logits high exactly in the mask cells that hold a white pixel.
-
-    Max-pooling the first channel by ``factor`` (ceil, as DotNet pads), a white pixel at
-    (x, y) becomes the point (x // f * f, y // f * f) with offset 0; background is -10.
-    """
-
-    def __init__(self, factor: int = 4) -> None:
-        super().__init__()
-        self.factor = factor
-        self.readout = "sigmoid"
-        self.register_buffer("mean", torch.zeros(3))
-        self.register_buffer("std", torch.ones(3))
-        self.batches: list[int] = []
-
-    def normalize(self, images: torch.Tensor) -> torch.Tensor:
-        return images.float() / 255.0 if images.dtype == torch.uint8 else images.float()
-
-    def forward(self, x: torch.Tensor) -> list[torch.Tensor]:
-        self.batches.append(int(x.shape[0]))
-        return [20.0 * F.max_pool2d(x[:, :1], self.factor, ceil_mode=True) - 10.0]
-
-
-def dot_image(width: int, height: int, dots: list[tuple[int, int]]) -> np.ndarray:
-    """A black RGB frame with a white 2 x 2 block whose top-left pixel is each (x, y)."""
-    image = np.zeros((height, width, 3), np.uint8)
-    for x, y in dots:
-        image[y : y + 2, x : x + 2] = 255
-    return image
-
-
-def expected(dots: list[tuple[int, int]], factor: int = 4, scale: float = 1.0) -> np.ndarray:
-    """Where BrightCellModel puts the dots (after resizing by ``scale``), sorted by x, y."""
-    pts = np.array(
-        [
-            ((x * scale) // factor * factor / scale, (y * scale) // factor * factor / scale)
-            for x, y in dots
-        ],
-        np.float64,
-    ).reshape(-1, 2)
-    return sort_xy(pts)
-
-
-def sort_xy(points: np.ndarray) -> np.ndarray:
-    """x, y columns in lexicographic order, for order-free comparison."""
-    arr = np.asarray(points, np.float64)
-    if arr.size == 0:
-        return np.zeros((0, 2))
-    xy = arr.reshape(len(arr), -1)[:, :2]
-    return xy[np.lexsort((xy[:, 1], xy[:, 0]))]
 
 
 def write_rgb(path: Path, image: np.ndarray) -> Path:
@@ -99,7 +47,7 @@ def truth_counts(video) -> dict[str, int]:
 
 
 def write_bright_cell_onnx(path: Path, height: int, width: int, factor: int = 4) -> Path:
-    """An ONNX graph doing what BrightCellModel does, at a fixed input size, with dotloc metadata.
+    """An ONNX graph doing what tests.conftest.PeakModel does, at a fixed input size, with dotloc metadata.
 
     Built node by node (no tracing), so it takes milliseconds.
     """

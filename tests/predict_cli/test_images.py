@@ -15,8 +15,9 @@ from dotloc.errors import CheckpointError, ConfigError, DataError
 from dotloc.evaluation.prediction_files import read_prediction_file
 from dotloc.inference.detectors import ModelDetector, build_detector
 from dotloc.inference.runner import predict_images
+from tests.conftest import PeakModel, dot_image, expected_points, sorted_xy
 
-from .helpers import BrightCellModel, dot_image, expected, sort_xy, write_rgb
+from .helpers import write_rgb
 
 # Two sizes in one folder (one not a multiple of the factor), and a subfolder.
 DOTS = {
@@ -30,7 +31,7 @@ DOTS = {
 @pytest.fixture
 def folder(tmp_path: Path) -> Path:
     for name, (w, h, dots) in DOTS.items():
-        write_rgb(tmp_path / "imgs" / name, dot_image(w, h, dots))
+        write_rgb(tmp_path / "imgs" / name, dot_image(w, h, dots, size=2))
     return tmp_path / "imgs"
 
 
@@ -60,7 +61,7 @@ def read_outputs(out: Path) -> tuple[dict, dict, dict]:
 def test_points_are_in_original_pixels_and_all_files_agree(folder, tmp_path, options) -> None:
     options = dict(options)
     scale = options.pop("scale", 1.0)
-    model = BrightCellModel(factor=4).eval()
+    model = PeakModel(factor=4).eval()
     detector = ModelDetector(model, threshold=0.001 if scale != 1 else 0.2, batch_size=3, **options)
     out = tmp_path / "out"
     result = predict_images(detector, folder, out, batch_size=3, workers=2, progress=False)
@@ -73,11 +74,11 @@ def test_points_are_in_original_pixels_and_all_files_agree(folder, tmp_path, opt
         got_json = np.array(from_json[name]["points"]).reshape(-1, 3)
         assert from_json[name]["count"] == len(dots)
         if scale == 1:
-            np.testing.assert_array_equal(sort_xy(got_json), expected(dots))
+            np.testing.assert_array_equal(sorted_xy(got_json), expected_points(dots))
         elif (w, h) == (200, 120):  # exactly halved to 100 x 60, then scaled back by 2
-            np.testing.assert_array_equal(sort_xy(got_json), expected(dots, 4, scale))
+            np.testing.assert_array_equal(sorted_xy(got_json), expected_points(dots, 4, scale))
         else:  # 90 x 62 stretched to 100 x 60: blurred, so only within a cell of the dot
-            np.testing.assert_allclose(sort_xy(got_json), sort_xy(np.array(dots)), atol=5)
+            np.testing.assert_allclose(sorted_xy(got_json), sorted_xy(np.array(dots)), atol=5)
         stem = Path(name).stem
         loc = read_prediction_file(out / "loc" / f"{stem}_loc.txt")
         np.testing.assert_array_equal(loc, got_json)  # same rows, same order, same floats
@@ -96,7 +97,7 @@ def test_points_are_in_original_pixels_and_all_files_agree(folder, tmp_path, opt
 
 
 def test_equal_sizes_are_batched_and_mixed_sizes_still_work(folder, tmp_path) -> None:
-    model = BrightCellModel().eval()
+    model = PeakModel().eval()
     predict_images(
         ModelDetector(model, batch_size=4),
         folder,
@@ -110,7 +111,7 @@ def test_equal_sizes_are_batched_and_mixed_sizes_still_work(folder, tmp_path) ->
     assert sorted(model.batches) == [2, 2]
     _, _, counts = read_outputs(tmp_path / "o")
     assert list(counts) == sorted(DOTS)  # files keep the input's order
-    model.batches.clear()
+    model.calls.clear()
     same = sorted(folder.rglob("*.png"))
     same = [p for p in same if p.name in ("big.png", "tiny.png")]
     predict_images(ModelDetector(model, batch_size=4), same, tmp_path / "o2", progress=False)
@@ -118,8 +119,8 @@ def test_equal_sizes_are_batched_and_mixed_sizes_still_work(folder, tmp_path) ->
 
 
 def test_overlays_show_red_dots_where_the_points_are(tmp_path) -> None:
-    path = write_rgb(tmp_path / "one.png", dot_image(64, 48, [(32, 24)]))
-    predict_images(ModelDetector(BrightCellModel().eval()), path, tmp_path / "o", progress=False)
+    path = write_rgb(tmp_path / "one.png", dot_image(64, 48, [(32, 24)], size=2))
+    predict_images(ModelDetector(PeakModel().eval()), path, tmp_path / "o", progress=False)
     overlay = cv2.imread(str(tmp_path / "o" / "overlays" / "one.jpg"))
     b, g, r = overlay[24, 32].astype(int)
     assert r > 200 and g < 80 and b < 80  # a red dot on the point
@@ -127,11 +128,11 @@ def test_overlays_show_red_dots_where_the_points_are(tmp_path) -> None:
 
 
 def test_outputs_can_be_turned_off_and_repeated_stems_mirror_folders(tmp_path) -> None:
-    write_rgb(tmp_path / "in" / "a" / "0001.png", dot_image(32, 32, [(8, 8)]))
-    write_rgb(tmp_path / "in" / "b" / "0001.png", dot_image(32, 32, [(16, 16), (4, 4)]))
+    write_rgb(tmp_path / "in" / "a" / "0001.png", dot_image(32, 32, [(8, 8)], size=2))
+    write_rgb(tmp_path / "in" / "b" / "0001.png", dot_image(32, 32, [(16, 16), (4, 4)], size=2))
     out = tmp_path / "out"
     result = predict_images(
-        ModelDetector(BrightCellModel().eval()),
+        ModelDetector(PeakModel().eval()),
         tmp_path / "in",
         out,
         csv_points=False,
@@ -147,9 +148,9 @@ def test_outputs_can_be_turned_off_and_repeated_stems_mirror_folders(tmp_path) -
 
 
 def test_an_unreadable_image_stops_with_its_name_or_is_skipped_and_listed(tmp_path) -> None:
-    write_rgb(tmp_path / "in" / "good.png", dot_image(32, 32, [(8, 8)]))
+    write_rgb(tmp_path / "in" / "good.png", dot_image(32, 32, [(8, 8)], size=2))
     (tmp_path / "in" / "broken.jpg").write_bytes(b"\xff\xd8\xff\xe0 not really a jpeg")
-    detector = ModelDetector(BrightCellModel().eval())
+    detector = ModelDetector(PeakModel().eval())
     with pytest.raises(DataError, match="broken.jpg"):
         predict_images(detector, tmp_path / "in", tmp_path / "o1", progress=False)
     result = predict_images(
@@ -194,8 +195,8 @@ def test_an_onnx_graph_of_fixed_size_gets_inputs_resized_to_it(tmp_path) -> None
     onnx_path = write_bright_cell_onnx(tmp_path / "cells.onnx", height=64, width=96)
     exact = [(8, 4), (50, 30), (90, 60)]
     double = [(16, 8), (100, 60), (180, 120)]  # even, so halving keeps each 2x2 block whole
-    write_rgb(tmp_path / "in" / "exact.png", dot_image(96, 64, exact))
-    write_rgb(tmp_path / "in" / "double.png", dot_image(192, 128, double))
+    write_rgb(tmp_path / "in" / "exact.png", dot_image(96, 64, exact, size=2))
+    write_rgb(tmp_path / "in" / "double.png", dot_image(192, 128, double, size=2))
     summary = run_predict(
         {
             "onnx": str(onnx_path),
@@ -208,5 +209,5 @@ def test_an_onnx_graph_of_fixed_size_gets_inputs_resized_to_it(tmp_path) -> None
     assert summary["detector"]["kind"] == "onnx"
     assert summary["detector"]["input_size"] == [96, 64]
     points = json.loads((tmp_path / "o" / "points.json").read_text())
-    np.testing.assert_array_equal(sort_xy(points["exact.png"]["points"]), expected(exact))
-    np.testing.assert_array_equal(sort_xy(points["double.png"]["points"]), expected(double, 4, 0.5))
+    np.testing.assert_array_equal(sorted_xy(points["exact.png"]["points"]), expected_points(exact))
+    np.testing.assert_array_equal(sorted_xy(points["double.png"]["points"]), expected_points(double, 4, 0.5))

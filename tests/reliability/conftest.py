@@ -16,20 +16,16 @@ from pathlib import Path
 import pytest
 import torch
 
-import dotloc.training.resolvers  # noqa: F401  (${dotloc.first:...} in the Hydra configs)
+from tests.conftest import CONF, ROOT, TINY_SYNTHETIC, compose_train, make_tiny_data, run_script
 
-ROOT = Path(__file__).resolve().parents[2]
-CONF = ROOT / "conf"
+__all__ = ["CONF", "ROOT", "compose_train"]  # re-exported for the tests of this folder
 
-#: 4 training frames (2 sequences x 2), 3 validation and 3 test frames (odd: DDP pads them),
-#: all with people, 256 x 160 pixels.
+#: The shared tiny set with 3 validation and 3 test frames (odd: DDP pads them) at 256 x 160:
+#: 4 training frames (2 sequences x 2), all with people.
 SYNTHETIC = {
     "preset": "small",
+    **TINY_SYNTHETIC,
     "image_size": [256, 160],
-    "n_train_sequences": 2,
-    "n_val_sequences": 1,
-    "n_test_sequences": 1,
-    "frames_per_sequence": 2,
     "eval_frames_per_sequence": 3,
     "seed": 5,
 }
@@ -89,11 +85,7 @@ def train_overrides(data_dir: Path, run_dir: Path, epochs: int = 2) -> list[str]
 @pytest.fixture(scope="session")
 def reliability_data(tmp_path_factory) -> Path:
     """A data directory holding :data:`SYNTHETIC` (generated once per session)."""
-    from dotloc.data.synthetic import ensure_synthetic
-
-    data_dir = tmp_path_factory.mktemp("reliability_data")
-    ensure_synthetic(data_dir / "synthetic", SYNTHETIC, workers=1, progress=False)
-    return data_dir
+    return make_tiny_data(tmp_path_factory.mktemp("reliability_data"), SYNTHETIC)
 
 
 @pytest.fixture
@@ -103,18 +95,6 @@ def one_thread():
     torch.set_num_threads(1)
     yield
     torch.set_num_threads(threads)
-
-
-def compose_train(overrides: list[str], run_dir: Path):
-    """conf/train.yaml with ``overrides`` and paths.output_dir set to ``run_dir``."""
-    from hydra import compose, initialize_config_dir
-    from omegaconf import open_dict
-
-    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
-        cfg = compose("train", overrides=overrides)
-    with open_dict(cfg):
-        cfg.paths.output_dir = str(run_dir)
-    return cfg
 
 
 def script(name: str, args: list[str]) -> list[str]:
@@ -135,13 +115,5 @@ def start(name: str, args: list[str], log: Path) -> subprocess.Popen:
 
 
 def run(name: str, args: list[str], timeout: int = 300) -> subprocess.CompletedProcess:
-    """Run ``python src/<name> args...`` to its end, output captured."""
-    return subprocess.run(
-        script(name, args),
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-        env={**os.environ, **ENV},
-        check=False,
-    )
+    """Run ``python src/<name> args...`` to its end on one thread, output captured."""
+    return run_script(name, args, timeout=timeout, env=ENV)

@@ -27,16 +27,16 @@ from dotloc.evaluation.prediction_files import read_prediction_file
 from dotloc.inference.detectors import ModelDetector, build_detector
 from dotloc.inference.predict_task import run_predict
 from dotloc.inference.runner import predict_images
+from tests.conftest import NORMALIZATION, PeakModel
 from tests.predict_cli.configs import predict_config
-from tests.predict_cli.helpers import BrightCellModel, write_rgb
+from tests.predict_cli.helpers import write_rgb
 
 ROOT = Path(__file__).resolve().parents[2]
-NORMALIZATION = {"mean": [0.4, 0.45, 0.5], "std": [0.25, 0.2, 0.22]}
 
 
 def blocks(width: int, height: int, cells: list[tuple[int, int]]) -> np.ndarray:
     """A black frame with a white 4 x 4 block filling each mask cell (column, row) of f = 4:
-    BrightCellModel finds exactly the points (4 * column, 4 * row), also after JPEG."""
+    PeakModel finds exactly the points (4 * column, 4 * row), also after JPEG."""
     image = np.zeros((height, width, 3), np.uint8)
     for col, row in cells:
         image[4 * row : 4 * row + 4, 4 * col : 4 * col + 4] = 255
@@ -44,7 +44,7 @@ def blocks(width: int, height: int, cells: list[tuple[int, int]]) -> np.ndarray:
 
 
 def detector(**options) -> ModelDetector:
-    return ModelDetector(BrightCellModel(factor=4).eval(), **options)
+    return ModelDetector(PeakModel(factor=4).eval(), **options)
 
 
 def counts_csv(out: Path) -> dict[str, int]:

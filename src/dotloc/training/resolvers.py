@@ -1,4 +1,4 @@
-"""OmegaConf resolvers used by dotloc's configs (registered on import)."""
+"""OmegaConf resolvers used by dotloc's configs; the entry points call :func:`register_resolvers`."""
 
 from __future__ import annotations
 
@@ -15,10 +15,11 @@ def _first(*values: Any) -> Any:
     return None
 
 
-def register() -> None:
-    """Register the resolvers once."""
+def register_resolvers() -> None:
+    """Register dotloc's resolvers with OmegaConf (idempotent): ``${dotloc.first:...}``."""
     if not OmegaConf.has_resolver("dotloc.first"):
         OmegaConf.register_new_resolver("dotloc.first", _first)
 
 
-register()
+register = register_resolvers  # the old name
+register_resolvers()  # still on import until every importer calls it explicitly
