@@ -51,3 +51,20 @@ def test_one_seed_has_no_spread_and_identical_seeds_zero_width() -> None:
     assert summarise([]).text() == "-"
     with pytest.raises(ConfigError, match="level"):
         summarise([1.0, 2.0], level=95)
+
+
+def test_curve_stats_by_hand(tmp_path) -> None:
+    from dotloc.errors import DataError
+    from dotloc.reporting.stability import curve_stats, read_epochs
+
+    values = [0.0, 10.0, 40.0, 95.0, 80.0, 100.0, 90.0]
+    path = tmp_path / "epochs.jsonl"
+    path.write_text("\n".join(f'{{"epoch": {e}, "val/lmap": {v}}}' for e, v in enumerate(values)) + "\n")
+    stats = curve_stats(read_epochs(path), last=3)
+    assert stats["best_val"] == 100.0 and stats["n_epochs"] == 7
+    assert stats["epochs_to_90"] == 4  # epoch index 3 (95 >= 90) is the 4th epoch
+    assert stats["val_std_last10"] == pytest.approx(math.sqrt(((80 - 90) ** 2 + 10**2 + 0) / 2))
+    path.write_text('{"epoch": 0, "val/lmap": 1}\n{"epoch": 1, "val/lm\n')
+    with pytest.raises(DataError, match="epochs.jsonl:2"):
+        read_epochs(path)
+    assert math.isnan(curve_stats([{"epoch": 0}])["epochs_to_90"])
