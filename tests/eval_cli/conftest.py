@@ -1,4 +1,5 @@
-"""Fixtures of the eval tests: a tiny synthetic set, a tiny checkpoint, Hydra composition."""
+"""Fixtures of the eval tests: a tiny checkpoint, Hydra composition of conf/eval.yaml, the
+script; the tiny synthetic set is the shared one (``tiny_data``, tests/conftest.py)."""
 
 from __future__ import annotations
 
@@ -7,25 +8,17 @@ import sys
 from pathlib import Path
 
 import pytest
+import torch
 from hydra import compose, initialize_config_dir
 from omegaconf import DictConfig, open_dict
 
-import dotloc.training.resolvers  # noqa: F401  (${dotloc.first:...} in the Hydra configs)
-
-ROOT = Path(__file__).resolve().parents[2]
-CONF = ROOT / "conf"
-TINY_SYNTHETIC = {
-    "n_train_sequences": 1,
-    "n_val_sequences": 1,
-    "n_test_sequences": 1,
-    "frames_per_sequence": 2,
-    "eval_frames_per_sequence": 2,
-    "seed": 3,
-}
+import dotloc
+from dotloc.checkpoint import save_model_checkpoint
+from tests.conftest import CONF, ROOT, TINY_SYNTHETIC
 
 
 def synthetic_overrides(data_dir: Path) -> list[str]:
-    """Overrides for the tiny synthetic set in ``data_dir``."""
+    """Overrides for the shared tiny synthetic set in ``data_dir`` (the ``tiny_data`` fixture)."""
     return [
         "data=synthetic",
         f"paths.data_dir={data_dir}",
@@ -35,25 +28,8 @@ def synthetic_overrides(data_dir: Path) -> list[str]:
 
 
 @pytest.fixture(scope="session")
-def tiny_synthetic(tmp_path_factory) -> Path:
-    """A data directory holding the tiny synthetic set (1 sequence of 2 frames per split)."""
-    from dotloc.data.synthetic import ensure_synthetic
-
-    data_dir = tmp_path_factory.mktemp("evaldata")
-    ensure_synthetic(
-        data_dir / "synthetic", {"preset": "small", **TINY_SYNTHETIC}, workers=1, progress=False
-    )
-    return data_dir
-
-
-@pytest.fixture(scope="session")
 def tiny_ckpt(tmp_path_factory) -> Path:
     """A randomly initialised ResNet-18 + Pixel Distill x4 dotloc checkpoint."""
-    import torch
-
-    import dotloc
-    from dotloc.checkpoint import save_model_checkpoint
-
     torch.manual_seed(0)
     model = dotloc.build_model("resnet18", stem="pd", factor=4)
     path = tmp_path_factory.mktemp("ckpt") / "tiny.ckpt"

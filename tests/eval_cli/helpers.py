@@ -1,4 +1,5 @@
-"""Helpers of the eval tests: dot-image trees in the UP-COUNT layout and an exact stand-in model."""
+"""Helpers of the eval tests: dot-image trees in the UP-COUNT layout, prediction files; the
+exact stand-in model is the shared :class:`tests.conftest.PeakModel`."""
 
 from __future__ import annotations
 
@@ -7,11 +8,11 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import torch
-import torch.nn.functional as F
-from torch import nn
 
 from dotloc.evaluation.prediction_files import write_prediction_file
+from tests.conftest import PeakModel
+
+__all__ = ["PeakModel", "stem", "with_confidence", "write_dot_tree", "write_predictions"]
 
 Points = Sequence[Sequence[float]]
 
@@ -32,7 +33,8 @@ def write_dot_tree(
 
     ``dark=False``: one white pixel per point on black (what :class:`PeakModel` finds exactly);
     ``dark=True``: a dark 3 x 3 square per point on a light background (a blob for the DoG).
-    ``images=False`` writes the label files and split files only.
+    ``images=False`` writes the label files and split files only. Points outside the frame
+    are written to the label file but not drawn.
     """
     width, height = size
     gt: dict[str, np.ndarray] = {}
@@ -51,6 +53,8 @@ def write_dot_tree(
                     continue
                 image = np.full((height, width, 3), 200 if dark else 0, np.uint8)
                 for x, y in pts.astype(int):
+                    if not (0 <= x < width and 0 <= y < height):
+                        continue
                     if dark:
                         image[max(0, y - 1) : y + 2, max(0, x - 1) : x + 2] = 20
                     else:
@@ -73,31 +77,3 @@ def with_confidence(points: np.ndarray, shift: tuple[float, float] = (0.0, 0.0))
     pts = np.asarray(points, dtype=np.float64).reshape(-1, 2) + np.asarray(shift)
     conf = 0.9 - 0.01 * np.arange(len(pts))
     return np.column_stack([pts, conf])
-
-
-class PeakModel(nn.Module):
-    """A stand-in network: logits high exactly in the mask cells that hold a bright pixel.
-
-    Channel 0 max-pooled by ``factor`` (cells of ceil(H/f) x ceil(W/f), like DotNet), so a white
-    pixel at (x, y) becomes the point (x // f * f, y // f * f). With ``padding_peak`` it also
-    fires in the bottom-right cell of every input (in the padding of a padded frame).
-    """
-
-    def __init__(self, factor: int = 4, padding_peak: bool = False) -> None:
-        super().__init__()
-        self.factor = factor
-        self.readout = "sigmoid"
-        self.padding_peak = padding_peak
-        self.register_buffer("mean", torch.zeros(3))
-        self.register_buffer("std", torch.ones(3))
-
-    def normalize(self, images: torch.Tensor) -> torch.Tensor:
-        x = images.float() / 255.0 if images.dtype == torch.uint8 else images.float()
-        return (x - self.mean.view(1, -1, 1, 1)) / self.std.view(1, -1, 1, 1)
-
-    def forward(self, x: torch.Tensor) -> list[torch.Tensor]:
-        pooled = F.max_pool2d(x[:, :1], self.factor, ceil_mode=True)
-        logits = 20.0 * pooled - 10.0
-        if self.padding_peak:
-            logits[..., -1, -1] = 10.0
-        return [logits]

@@ -27,14 +27,14 @@ METRIC_KEYS = {
 }
 
 
-def test_ckpt_run_writes_every_output(tiny_synthetic: Path, tiny_ckpt: Path, tmp_path: Path):
+def test_ckpt_run_writes_every_output(tiny_data: Path, tiny_ckpt: Path, tmp_path: Path):
     run_dir = tmp_path / "run"
     proc = run_eval_script(
-        [f"ckpt={tiny_ckpt}", *synthetic_overrides(tiny_synthetic), f"hydra.run.dir={run_dir}"]
+        [f"ckpt={tiny_ckpt}", *synthetic_overrides(tiny_data), f"hydra.run.dir={run_dir}"]
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
-    labels = sorted((tiny_synthetic / "synthetic" / "labels").rglob("*.txt"))
-    test_seqs = (tiny_synthetic / "synthetic" / "test.txt").read_text().split()
+    labels = sorted((tiny_data / "synthetic" / "labels").rglob("*.txt"))
+    test_seqs = (tiny_data / "synthetic" / "test.txt").read_text().split()
     stems = sorted(p.stem for p in labels if p.parent.name in test_seqs)
     written = sorted(p.name for p in (run_dir / "predictions").glob("*_loc.txt"))
     assert written == [f"{s}_loc.txt" for s in stems]

@@ -11,7 +11,14 @@ import numpy as np
 import pytest
 from omegaconf import OmegaConf
 
-from dotloc.evaluation.runner import evaluate_model, extraction_options, run_eval
+from dotloc.data.issues import DataWarning
+from dotloc.data.labels import read_mat_points
+from dotloc.errors import ConfigError
+from dotloc.evaluation.eval_task import run_eval
+from dotloc.evaluation.evaluate import evaluate_model
+from dotloc.evaluation.options import InferenceOptions
+from dotloc.inference.options import extraction_options
+from tests.data.trees import write_dronecrowd
 from tests.eval_cli.conftest import compose_eval, synthetic_overrides
 from tests.eval_cli.helpers import PeakModel, write_dot_tree
 
@@ -49,9 +56,8 @@ def dot_data(tmp_path: Path, **extra) -> dict:
     ],
 )
 def test_points_come_back_in_frame_pixels(tmp_path, data, options):
-    result = evaluate_model(
-        PeakModel().eval(), dot_data(tmp_path, **data), "test", batch_size=2, **options
-    )
+    inference = InferenceOptions(batch_size=2, **options)
+    result = evaluate_model(PeakModel().eval(), dot_data(tmp_path, **data), "test", inference=inference)
     assert result.lmap == pytest.approx(100.0)
     assert result.f1.f1 == 1.0 and result.counts.mae == 0.0
     frames = {f.name: f for f in result.frames}
@@ -73,8 +79,6 @@ def test_points_in_the_padding_are_dropped_and_counted(tmp_path):
 
 
 def test_model_factor_must_divide_the_input(tmp_path):
-    from dotloc.errors import ConfigError
-
     with pytest.raises(ConfigError, match="multiple of the model's factor 8"):
         evaluate_model(PeakModel(factor=8).eval(), dot_data(tmp_path, image_size="[68,48]"), "test")
 
@@ -100,7 +104,7 @@ def test_extraction_options_follow_the_checkpoint():
     }
 
 
-def test_sliding_window_on_a_checkpoint(tiny_synthetic, tiny_ckpt, tmp_path):
+def test_sliding_window_on_a_checkpoint(tiny_data, tiny_ckpt, tmp_path):
     out = tmp_path / "run"
     cfg = compose_eval(
         [
@@ -108,7 +112,7 @@ def test_sliding_window_on_a_checkpoint(tiny_synthetic, tiny_ckpt, tmp_path):
             "strategy=sliding_window",
             "tiles=[2,2]",
             "overlap=16",
-            *synthetic_overrides(tiny_synthetic),
+            *synthetic_overrides(tiny_data),
         ],
         out,
     )
@@ -157,9 +161,6 @@ def test_blob_baseline_is_tuned_on_val_and_finds_dark_heads(tmp_path):
 
 
 def test_dronecrowd_images_are_scored_against_their_mat_files(tmp_path):
-    from dotloc.data.labels import read_mat_points
-    from tests.data.trees import write_dronecrowd
-
     root = write_dronecrowd(tmp_path / "dc", {"test": {1: 2, 7: 1}}, size=(64, 48))
     cfg = compose_eval(
         [
@@ -179,3 +180,23 @@ def test_dronecrowd_images_are_scored_against_their_mat_files(tmp_path):
         mat = root / "test_data" / "ground_truth" / f"GT_img{clip}{frame:03d}.mat"
         np.testing.assert_array_equal(f.gt, read_mat_points(mat))
     assert result.info["dataset"] == "dronecrowd" and result.lap.n_gt_total == 6
+
+
+def test_image_gt_is_the_label_files_as_written(tmp_path):
+    """The loader's orig_points are the GT: unclipped, like the label files and the toolkit."""
+    root = tmp_path / "tree"
+    frames = {"0001": [[(16, 16), (40, 28), (64.5, 20)]]}  # 64.5 lies beyond the 64-px frame
+    gt = write_dot_tree(root, {"test": frames})
+    cfg = compose_eval(
+        ["data=upcount", f"data.root={root}", "data.frame_size=[64,48]",
+         "data.image_size=[64,64]", "data.num_workers=0"],
+        tmp_path / "run",
+    )
+    data = OmegaConf.to_container(cfg.data, resolve=True)
+    with pytest.warns(DataWarning, match="1 point.* outside the frame .* clipped"):  # training's
+        result = evaluate_model(PeakModel().eval(), data, "test", progress=False)
+    (frame,) = result.frames
+    np.testing.assert_array_equal(frame.gt, gt["0001__0000__50.0"])
+    assert frame.gt.dtype == np.float64 and frame.gt[2, 0] == 64.5
+    assert result.info["n_gt_outside_frame"] == 1
+    assert result.lap.n_gt_total == 3 and result.f1.tp == 2 and result.f1.fn == 1

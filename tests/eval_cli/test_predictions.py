@@ -12,7 +12,9 @@ import pytest
 import scipy.io
 
 from dotloc.errors import DataError
-from dotloc.evaluation.runner import evaluate_predictions, run_eval
+from dotloc.evaluation.eval_task import run_eval
+from dotloc.evaluation.evaluate import evaluate_predictions
+from dotloc.evaluation.options import ScoringOptions
 from tests.eval_cli.conftest import compose_eval
 from tests.eval_cli.helpers import with_confidence, write_dot_tree, write_predictions
 
@@ -30,9 +32,10 @@ def labels(tmp_path: Path) -> tuple[Path, dict[str, np.ndarray]]:
     return root, write_dot_tree(root, {"test": SEQUENCES}, images=False)
 
 
-def score(tmp_path: Path, root: Path, preds: dict, **options):
+def score(tmp_path: Path, root: Path, preds: dict, mode: str = "toolkit", **options):
     pred_dir = write_predictions(tmp_path / "preds", preds)
-    return evaluate_predictions(pred_dir, {**DATA, "root": str(root)}, "test", **options)
+    data = {**DATA, "root": str(root)}
+    return evaluate_predictions(pred_dir, data, "test", scoring=ScoringOptions(mode), **options)
 
 
 def test_perfect_predictions_score_100_everywhere(tmp_path, labels):
