@@ -18,39 +18,42 @@ saving leaves the previous checkpoint intact.
 
 from __future__ import annotations
 
-import math
 import os
 import pickle
-import tempfile
-import zipfile
-from collections.abc import Mapping, Sequence
-from numbers import Real
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import torch
 
 from dotloc.checkpoint_allow_list import is_published_layout, load_allow_listed, unsafe_globals
+from dotloc.checkpoint_format import (
+    FORMAT,
+    atomic_torch_save,
+    check_normalization,
+    check_structure,
+    load_network_state,
+    network_state,
+    not_a_checkpoint,
+    save_model_checkpoint,
+)
 from dotloc.errors import CheckpointError
+from dotloc.models.factory import check_model_config, model_from_config
+from dotloc.models.official import model_from_official
 
-FORMAT = "dotloc/1"
-
-
-def atomic_torch_save(obj: Any, path: str | os.PathLike) -> None:
-    """``torch.save`` to a temporary file beside ``path``, then rename it over ``path``."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            torch.save(obj, handle)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with __import__("contextlib").suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
+# Re-exported: the file-level helpers live in dotloc.checkpoint_format, below the models.
+__all__ = [
+    "FORMAT",
+    "atomic_torch_save",
+    "check_normalization",
+    "check_structure",
+    "load_model",
+    "load_network_state",
+    "network_state",
+    "not_a_checkpoint",
+    "read_checkpoint",
+    "save_model_checkpoint",
+]
 
 
 def read_checkpoint(path: str | os.PathLike, map_location: Any = "cpu") -> dict[str, Any]:
@@ -109,158 +112,16 @@ def _allow_listed_dotloc(path: Path, map_location: Any, err: Exception) -> dict[
     ) from err
 
 
-def not_a_checkpoint(path: Path, err: Exception) -> CheckpointError:
-    """The error for a file ``torch.load`` cannot read: truncated, or no PyTorch archive."""
-    with path.open("rb") as handle:
-        head = handle.read(4)
-    if head == b"PK\x03\x04" and not zipfile.is_zipfile(path):
-        return CheckpointError(
-            f"Cannot read checkpoint {path}: it is truncated or damaged (the archive has no end "
-            f"record); copy it again. ({err})"
-        )
-    if zipfile.is_zipfile(path):
-        with zipfile.ZipFile(path) as archive:
-            if any(n.endswith("data.pkl") for n in archive.namelist()):
-                return CheckpointError(f"Cannot read checkpoint {path}: {err}")
-    return CheckpointError(
-        f"{path} is not a PyTorch checkpoint: torch.save writes a zip archive holding data.pkl, "
-        f"and this file ({path.stat().st_size} bytes) is none ({type(err).__name__}: "
-        f"{str(err)[:120]}). Pass a .ckpt written by dotloc."
-    )
-
-
-def check_structure(ckpt: Any, source: str) -> None:
-    """Refuse a checkpoint whose ``state_dict`` / ``hyper_parameters`` are not what they say."""
-    if not isinstance(ckpt, dict) or "state_dict" not in ckpt:
-        raise CheckpointError(
-            f"{source} is not a dotloc or Lightning checkpoint (no 'state_dict' entry)."
-        )
-    state = ckpt["state_dict"]
-    if not isinstance(state, Mapping):
-        raise CheckpointError(
-            f"{source}: its state_dict is a {type(state).__name__}, not a mapping of tensors."
-        )
-    for key, value in state.items():
-        if not isinstance(value, torch.Tensor):
-            raise CheckpointError(
-                f"{source}: state_dict entry {key!r} is a {type(value).__name__}, not a tensor."
-            )
-    hparams = ckpt.get("hyper_parameters")
-    if hparams is not None and not isinstance(hparams, Mapping):
-        raise CheckpointError(
-            f"{source}: its hyper_parameters is a {type(hparams).__name__}, not a mapping."
-        )
-
-
-def check_normalization(norm: Any, channels: int, source: str) -> dict[str, list[float]]:
-    """The checkpoint's ``{"mean", "std"}`` as float lists, refused when it cannot be used:
-    missing, not ``channels`` finite numbers, a std that is not positive, or the 0..255 scale."""
-    if not isinstance(norm, Mapping) or not norm:
-        raise CheckpointError(
-            f"{source} has no normalization (the training data's mean and std) in its "
-            "hyper_parameters, which every dotloc checkpoint stores: it was edited or damaged. "
-            "Use the checkpoint as training wrote it."
-        )
-    out: dict[str, list[float]] = {}
-    for key in ("mean", "std"):
-        if key not in norm:
-            raise CheckpointError(f"{source}: its normalization has no {key!r} (keys: {sorted(norm)}).")
-        values = norm[key]
-        if (
-            isinstance(values, (str, bytes))
-            or not isinstance(values, Sequence)
-            or not all(isinstance(v, Real) and not isinstance(v, bool) for v in values)
-        ):
-            raise CheckpointError(
-                f"{source}: normalization {key} is {values!r}; expected a list of {channels} "
-                "numbers, one per input channel."
-            )
-        if len(values) != channels:
-            raise CheckpointError(
-                f"{source}: the model has {channels} input channels, but normalization {key} "
-                f"has {len(values)} values ({list(values)})."
-            )
-        out[key] = [float(v) for v in values]
-        if not all(math.isfinite(v) for v in out[key]):
-            raise CheckpointError(f"{source}: normalization {key} {out[key]} is not finite.")
-    mean, std = out["mean"], out["std"]
-    if min(std) <= 0:
-        raise CheckpointError(
-            f"{source}: normalization std {std} must be positive in every channel; a std of 0 "
-            "divides the input by zero and the model finds no points. The checkpoint is damaged, "
-            "or its training data had a constant channel."
-        )
-    if max(abs(m) for m in mean) > 1.5 or max(std) > 1.5:
-        raise CheckpointError(
-            f"{source}: normalization mean {mean}, std {std} are on the 0..255 scale, but dotloc "
-            "normalises images in 0..1: divide them by 255."
-        )
-    return out
-
-
-def network_state(state_dict: dict[str, torch.Tensor], prefix: str = "network.") -> dict[str, torch.Tensor]:
-    """The network's own entries of a LightningModule state dict, prefix removed."""
-    return {k[len(prefix):]: v for k, v in state_dict.items() if k.startswith(prefix)}
-
-
-def load_network_state(model: torch.nn.Module, state: dict[str, torch.Tensor], source: str) -> None:
-    """``model.load_state_dict(state)`` with an error that says what does not fit."""
-    own = model.state_dict()
-    missing = sorted(set(own) - set(state))
-    unexpected = sorted(set(state) - set(own))
-    wrong = sorted(k for k in set(own) & set(state) if tuple(own[k].shape) != tuple(state[k].shape))
-    if missing or unexpected or wrong:
-        detail = []
-        if missing:
-            detail.append(f"{len(missing)} missing keys (e.g. {missing[:3]})")
-        if unexpected:
-            detail.append(f"{len(unexpected)} unexpected keys (e.g. {unexpected[:3]})")
-        if wrong:
-            k = wrong[0]
-            detail.append(
-                f"{len(wrong)} shape mismatches (e.g. {k}: checkpoint {tuple(state[k].shape)} vs "
-                f"model {tuple(own[k].shape)})"
-            )
-        raise CheckpointError(
-            f"The weights in {source} belong to another architecture than the one configured: "
-            f"{'; '.join(detail)}. Check encoder, stem and factor (or let the checkpoint's own "
-            f"hyper-parameters decide by not overriding them)."
-        )
-    model.load_state_dict(state)
-
-
-def save_model_checkpoint(
-    path: str | os.PathLike,
-    model: torch.nn.Module,
-    normalization: dict[str, list[float]],
-    extra: dict[str, Any] | None = None,
-) -> None:
-    """Write ``model`` (a :class:`~dotloc.models.DotNet`) as a dotloc checkpoint, atomically."""
-    hparams = {
-        "format": FORMAT,
-        "model": dict(model.config),
-        "normalization": {k: [float(v) for v in vals] for k, vals in normalization.items()},
-        "readout": model.readout,
-        **(extra or {}),
-    }
-    state = {f"network.{k}": v.detach().cpu() for k, v in model.state_dict().items()}
-    atomic_torch_save({"state_dict": state, "hyper_parameters": hparams}, path)
-
-
 def load_model(path: str | os.PathLike, map_location: Any = "cpu"):
     """Load a dotloc checkpoint (from training or ``src/convert.py``) as ``(model, hparams)``.
 
     The model is in eval mode with its normalisation set. Published checkpoints of the authors
     are refused with a message naming the conversion command.
     """
-    from dotloc.models.factory import check_model_config, model_from_config
-
     ckpt = read_checkpoint(path, map_location)
     hparams = ckpt.get("hyper_parameters") or {}
     if "model" not in hparams:
         if "encoder_name" in hparams:
-            from dotloc.models.official import model_from_official
-
             model, _ = model_from_official(ckpt, str(path))
             return model, dict(hparams)
         raise CheckpointError(

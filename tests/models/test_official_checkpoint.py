@@ -113,5 +113,5 @@ def test_hyper_parameters_with_inconsistent_sizes_are_refused(tmp_path) -> None:
     ckpt["hyper_parameters"]["mask_size"] = (60, 32)
     path = tmp_path / "odd.ckpt"
     torch.save(ckpt, path)
-    with pytest.raises(CheckpointError, match="not an integer multiple"):
+    with pytest.raises(CheckpointError, match="not one integer multiple of mask_size 60x32"):
         load_official_checkpoint(path)

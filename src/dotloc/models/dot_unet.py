@@ -13,8 +13,10 @@ from segmentation_models_pytorch.decoders.unet.decoder import UnetDecoder
 from torch import nn
 
 from dotloc.errors import ConfigError
+from dotloc.models.cbam import add_cbam
 from dotloc.models.encoders import build_encoder
-from dotloc.models.stems import STEMS, build_stem
+from dotloc.models.reduction import check_factor, check_stem
+from dotloc.models.stems import build_stem
 
 DECODER_CHANNELS = (256, 128, 64, 32, 16)
 READOUTS = ("sigmoid", "mse")
@@ -65,15 +67,13 @@ class DotNet(nn.Module):
             raise ConfigError(
                 f"Unknown model.pad_mode {pad_mode!r}; choose one of {', '.join(PAD_MODES)}."
             )
-        if stem not in STEMS:
-            raise ConfigError(f"Unknown stem {stem!r}; choose one of {', '.join(STEMS)}.")
+        check_stem(stem)
+        check_factor(factor, stem)
         if readout not in READOUTS:
             raise ConfigError(f"Unknown readout {readout!r}; choose one of {', '.join(READOUTS)}.")
         decoder_channels = tuple(int(c) for c in decoder_channels)
         if not 1 <= n_heads <= len(decoder_channels):
             raise ConfigError(f"n_heads must be 1..{len(decoder_channels)}; got {n_heads}.")
-        if stem == "none" and (factor < 1 or factor & (factor - 1)):
-            raise ConfigError(f"stem=none needs factor 1 or a power of two; got {factor!r}.")
         self.config = {
             "encoder": encoder,
             "stem": stem,
@@ -168,8 +168,6 @@ def _build_decoder(
     encoder_channels: Sequence[int], decoder_channels: Sequence[int], attention: str | None
 ) -> nn.Module:
     if attention == "cbam":
-        from dotloc.models.cbam import add_cbam
-
         decoder = UnetDecoder(encoder_channels, decoder_channels, n_blocks=len(decoder_channels))
         return add_cbam(decoder)
     if attention not in (None, "scse"):

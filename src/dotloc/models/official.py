@@ -27,7 +27,6 @@ from typing import Any
 import torch
 from omegaconf import DictConfig, ListConfig, OmegaConf
 
-from dotloc.checkpoint import check_structure, load_network_state, network_state, not_a_checkpoint
 from dotloc.checkpoint_allow_list import (
     PUBLISHED_GLOBALS,
     PUBLISHED_HPARAMS,
@@ -35,8 +34,17 @@ from dotloc.checkpoint_allow_list import (
     load_allow_listed,
     unsafe_globals,
 )
-from dotloc.errors import CheckpointError
+from dotloc.checkpoint_format import (
+    check_structure,
+    load_network_state,
+    network_state,
+    not_a_checkpoint,
+    save_model_checkpoint,
+)
+from dotloc.data.stats import DATASET_STATS
+from dotloc.errors import CheckpointError, ConfigError
 from dotloc.models.dot_unet import DotNet
+from dotloc.models.reduction import factor_from_sizes
 
 SPATIAL_MODES = {"pixel": "pd", "interpolate": "interpolate", "none": "none"}
 LOSSES = {"dot": "pdl", "mse": "mse"}
@@ -50,16 +58,10 @@ __all__ = [
     "official_architecture",
 ]
 
-#: Normalisation of the published models, by training dataset (RGB in 0..1).
+#: Normalisation of the published models, by training dataset (RGB in 0..1): the authors'
+#: statistics of :data:`dotloc.data.stats.DATASET_STATS`, as a checkpoint stores them.
 NORMALIZATION = {
-    "upcount": {
-        "mean": [0.44356189, 0.44594052, 0.41271554],
-        "std": [0.21697577, 0.20454077, 0.21697334],
-    },
-    "dronecrowd": {
-        "mean": [0.38051389, 0.38728308, 0.37517634],
-        "std": [0.23425215, 0.2339074, 0.24194536],
-    },
+    name: {"mean": list(mean), "std": list(std)} for name, (mean, std) in DATASET_STATS.items()
 }
 
 
@@ -124,11 +126,13 @@ def official_architecture(hparams: dict[str, Any], source: str = "checkpoint") -
         raise CheckpointError(f"{source}: hyper_parameters encoder_name {encoder!r} is not a name.")
     if not isinstance(mode, str) or mode not in SPATIAL_MODES:
         raise CheckpointError(f"{source}: unknown spatial_mode {mode!r}; known: {sorted(SPATIAL_MODES)}.")
-    if image_w % mask_w or image_h % mask_h or image_w // mask_w != image_h // mask_h:
-        raise CheckpointError(
-            f"{source}: image_size {image_w}x{image_h} is not an integer multiple of mask_size "
-            f"{mask_w}x{mask_h} with one factor for both sides."
+    try:
+        factor = factor_from_sizes(
+            (image_w, image_h), (mask_w, mask_h), "image_size", "mask_size",
+            hint="the authors' checkpoints have one factor for both sides; was it edited?",
         )
+    except ConfigError as err:
+        raise CheckpointError(f"{source}: hyper_parameters {err}") from err
     loss = hparams.get("loss_function", "dot")
     if not isinstance(loss, str) or loss not in LOSSES:
         raise CheckpointError(
@@ -138,7 +142,7 @@ def official_architecture(hparams: dict[str, Any], source: str = "checkpoint") -
     return {
         "encoder": encoder,
         "stem": SPATIAL_MODES[mode],
-        "factor": image_w // mask_w,
+        "factor": factor,
         "in_channels": _count(hparams, "input_channels", 3, source),
         "classes": _count(hparams, "output_channels", 1, source),
         "readout": "mse" if LOSSES[loss] == "mse" else "sigmoid",
@@ -227,8 +231,6 @@ def convert_official_checkpoint(
     ``official`` (converted to plain Python types). ``trust`` as for
     :func:`load_official_checkpoint`.
     """
-    from dotloc.checkpoint import save_model_checkpoint
-
     model, hparams = load_official_checkpoint(path, dataset, trust)
     info = hparams.pop("dotloc")
     official = {k: _plain(v) for k, v in dict(hparams).items()}

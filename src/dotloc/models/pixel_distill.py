@@ -11,18 +11,8 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from dotloc.errors import ConfigError
 from dotloc.models.coordinate_attention import CoordinateAttention
-
-
-def check_factor(factor: int) -> int:
-    """Return ``factor`` if it is a power of two >= 2, else raise a ConfigError."""
-    if not isinstance(factor, int) or isinstance(factor, bool) or factor < 2 or factor & (factor - 1):
-        raise ConfigError(
-            f"Pixel Distill needs a reduction factor that is a power of two >= 2 (2, 4, 8, ...); "
-            f"got factor={factor!r}. Set model.factor (or the data image/mask sizes) accordingly."
-        )
-    return factor
+from dotloc.models.reduction import check_factor
 
 
 class PixelDistillBlock(nn.Module):
@@ -68,7 +58,7 @@ class PixelDistill(nn.Module):
         coordinate_attention: bool = True,
     ) -> None:
         super().__init__()
-        self.factor = check_factor(factor)
+        self.factor = check_factor(factor, "pd")
         self.in_channels = in_channels
         self.split = nn.PixelUnshuffle(2)
         self.blocks = nn.ModuleList(

@@ -12,9 +12,10 @@ import torch.nn.functional as F
 from torch import nn
 
 from dotloc.errors import ConfigError
-from dotloc.models.pixel_distill import PixelDistill, check_factor
+from dotloc.models.pixel_distill import PixelDistill
+from dotloc.models.reduction import STEMS, check_factor, check_stem
 
-STEMS = ("pd", "interpolate", "none")
+__all__ = ["STEMS", "InterpolateStem", "build_stem"]
 
 
 class InterpolateStem(nn.Module):
@@ -22,7 +23,7 @@ class InterpolateStem(nn.Module):
 
     def __init__(self, factor: int) -> None:
         super().__init__()
-        self.factor = check_factor(factor)
+        self.factor = check_factor(factor, "interpolate")
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         h, w = x.shape[-2:]
@@ -36,12 +37,12 @@ def build_stem(name: str, factor: int, in_channels: int = 3, **options) -> nn.Mo
     ``options`` go to :class:`~dotloc.models.pixel_distill.PixelDistill` (for example
     ``coordinate_attention=False``); the other stems take none.
     """
+    check_stem(name)
     if name == "pd":
         return PixelDistill(factor=factor, in_channels=in_channels, **options)
     if options:
         raise ConfigError(f"stem={name!r} takes no options; got {sorted(options)}.")
     if name == "interpolate":
         return InterpolateStem(factor)
-    if name == "none":
-        return nn.Identity()
-    raise ConfigError(f"Unknown stem {name!r}; choose one of {', '.join(STEMS)}.")
+    check_factor(factor, "none")
+    return nn.Identity()
