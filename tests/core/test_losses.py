@@ -136,3 +136,37 @@ def test_build_loss() -> None:
     assert isinstance(build_loss("mse", factor=4), MSELoss)
     with pytest.raises(ConfigError, match="choose one of pdl, mse"):
         build_loss("l1", factor=4)
+
+
+def test_losses_are_built_through_their_registry(monkeypatch) -> None:
+    """build_loss dispatches on LOSSES (no if-chain): a registered class is built with the
+    common arguments (factor, subpixel) and its options."""
+    from dotloc.losses import registry
+
+    class Counting(torch.nn.Module):
+        readout = "sigmoid"
+
+        def __init__(self, factor: int, subpixel: bool, scale: float = 1.0) -> None:
+            super().__init__()
+            self.factor, self.subpixel, self.scale = factor, subpixel, scale
+
+        @staticmethod
+        def network_options(**options) -> dict:
+            return {"n_heads": 1}
+
+    monkeypatch.setitem(registry.LOSSES, "counting", Counting)
+    loss = build_loss("counting", factor=8, subpixel=True, scale=2.0)
+    assert (loss.factor, loss.subpixel, loss.scale) == (8, True, 2.0)
+    assert registry.loss_network_options("counting") == {"n_heads": 1}
+    pdl = build_loss("pdl", factor=2, subpixel=True, w_neg=0.5)
+    assert pdl.factor == 2 and pdl.subpixel is True and pdl.w_neg == 0.5
+
+
+def test_each_loss_says_its_readout_and_what_it_needs_of_the_network() -> None:
+    from dotloc.losses import READOUT, loss_network_options, loss_readout
+
+    assert READOUT == {"pdl": "sigmoid", "mse": "mse"} and loss_readout("mse") == "mse"
+    assert loss_network_options("pdl", offset_weight=1.0) == {"offset_head": True}
+    assert loss_network_options("pdl", offset_weight=0.0) == {} == loss_network_options("mse", scale=500.0)
+    with pytest.raises(ConfigError, match="Unknown loss 'l1'; choose one of pdl, mse"):
+        loss_readout("l1")

@@ -73,3 +73,17 @@ def test_every_experiment_config_composes(tmp_path) -> None:
         cfg = resolve_train_config(compose_train([f"experiment={name}"], tmp_path))
         assert cfg.experiment_name == name
         OmegaConf.to_container(cfg, resolve=True)  # every interpolation resolves
+
+
+def test_model_group_holds_the_network(tmp_path) -> None:
+    cfg = resolve_train_config(compose_train(["model=stemless", "data=dronecrowd"], tmp_path))
+    assert cfg.model.stem == "none" and cfg.model.factor == 1 and list(cfg.data.mask_size) == [1920, 1088]
+    assert list(cfg.model.decoder_channels) == [256, 128, 64, 32, 16]  # the rest is model=dot's
+    cfg = resolve_train_config(compose_train(["model.pad_mode=zeros", "pd=false"], tmp_path))
+    assert cfg.model.pad_mode == "zeros" and cfg.model.stem == "interpolate"
+
+
+def test_the_loss_adds_what_it_needs_of_the_network(tmp_path) -> None:
+    assert resolve_train_config(compose_train([], tmp_path)).model.offset_head is False
+    cfg = resolve_train_config(compose_train(["loss.offset_weight=1.0"], tmp_path))
+    assert cfg.model.offset_head is True

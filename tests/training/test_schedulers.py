@@ -51,3 +51,20 @@ def test_schedulers_are_registered_and_checked():
     param = torch.nn.Parameter(torch.zeros(1))
     with pytest.raises(ConfigError, match="warmup_epochs"):
         warmup_cosine(torch.optim.SGD([param], lr=0.1), 10, 100, warmup_epochs=-1)
+
+
+def test_optimizers_and_schedules_are_built_from_their_registries():
+    from dotloc.training.optim import OPTIMIZERS, build_optimizer, build_scheduler
+
+    param = torch.nn.Parameter(torch.zeros(1))
+    assert set(OPTIMIZERS) == {"adamw", "adam", "sgd"}
+    opt = build_optimizer([param], name="AdamW", lr=1e-3, weight_decay=0.01, betas=(0.8, 0.9))
+    assert type(opt) is torch.optim.AdamW and opt.param_groups[0]["betas"] == (0.8, 0.9)
+    assert type(build_optimizer([param], name="sgd", lr=0.1, momentum=0.9)) is torch.optim.SGD
+    with pytest.raises(ConfigError, match="Unknown optimizer 'lion'; choose one of adamw, adam, sgd"):
+        build_optimizer([param], name="lion")
+    assert build_scheduler(opt, 10, 100, "none") is None and build_scheduler(opt, 10, 100, None) is None
+    sched = build_scheduler(opt, 10, 100, "warmup_cosine", warmup_epochs=1)
+    assert type(sched) is torch.optim.lr_scheduler.SequentialLR
+    with pytest.raises(ConfigError, match="Unknown scheduler 'step'; choose one of cosine_epoch, warmup_cosine or none"):
+        build_scheduler(opt, 10, 100, "step")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import torch
 import torch.nn.functional as F
@@ -12,12 +13,30 @@ from dotloc.point_extraction import MSE_SCALE
 
 
 class MSELoss(nn.Module):
-    """Mean squared error of each head against ``scale * target``, weighted per head."""
+    """Mean squared error of each head against ``scale * target``, weighted per head.
 
-    def __init__(self, head_weights: Sequence[float] = (1.0, 0.5, 0.25), scale: float = MSE_SCALE) -> None:
+    ``factor`` and ``subpixel`` are accepted for the losses' common interface
+    (:mod:`dotloc.losses.registry`); the MSE needs neither.
+    """
+
+    #: Heads are read as ``output / scale`` at inference (:func:`dotloc.point_extraction.activate`).
+    readout = "mse"
+
+    def __init__(
+        self,
+        head_weights: Sequence[float] = (1.0, 0.5, 0.25),
+        scale: float = MSE_SCALE,
+        factor: int = 1,
+        subpixel: bool = False,
+    ) -> None:
         super().__init__()
         self.head_weights = tuple(float(w) for w in head_weights)
         self.scale = scale
+
+    @staticmethod
+    def network_options(**options: Any) -> dict[str, Any]:
+        """Network settings these loss options need: none."""
+        return {}
 
     def forward(
         self,

@@ -17,11 +17,13 @@ localisation.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import torch
 import torch.nn.functional as F
 from torch import nn
 
+from dotloc.errors import ConfigError
 from dotloc.losses.focal import penalty_reduced_focal_loss
 from dotloc.losses.offset import offset_l1_loss
 from dotloc.matching import greedy_match, radius_pairs
@@ -53,6 +55,9 @@ class PDLLoss(nn.Module):
             decides the cells the offset term looks at.
     """
 
+    #: Heads are read through a sigmoid at inference (:func:`dotloc.point_extraction.activate`).
+    readout = "sigmoid"
+
     def __init__(
         self,
         factor: int = 4,
@@ -83,6 +88,11 @@ class PDLLoss(nn.Module):
         self.point_offset = point_offset
         self.offset_weight = float(offset_weight)
         self.subpixel = bool(subpixel)
+
+    @staticmethod
+    def network_options(offset_weight: float = 0.0, **options: Any) -> dict[str, Any]:
+        """Network settings these loss options need: the offset head when ``offset_weight > 0``."""
+        return {"offset_head": True} if float(offset_weight or 0.0) > 0 else {}
 
     def match_radius(self) -> float:
         """Distance below which a prediction can match: s >= match_score <=> d <= radius."""
@@ -143,8 +153,6 @@ class PDLLoss(nn.Module):
         offsets = getattr(outputs, "offsets", None)
         if self.offset_weight > 0:
             if offsets is None:
-                from dotloc.errors import ConfigError
-
                 raise ConfigError("loss.offset_weight > 0 needs a network with an offset head (model.offset_head=true).")
             off = offset_l1_loss(offsets, gt_points, self.factor, self.subpixel)
             total = total + self.offset_weight * off

@@ -1,9 +1,11 @@
 """Checking and completing a training config before anything heavy starts.
 
-The stem follows from the top-level ``pd`` switch unless ``model.stem`` is set; the reduction
-factor follows from the data's image and mask sizes unless ``model.factor`` is set (then the
-mask size follows from it); precision ``auto`` means 16-mixed on GPU and 32 on CPU. Wrong values
-end here, with a message that lists the choices or says what to fix.
+The stem follows from the top-level ``pd`` switch (the design card's shortcut; read here and
+nowhere else) unless ``model.stem`` is set; the reduction factor follows from the data's image
+and mask sizes unless ``model.factor`` is set (then the mask size follows from it), both checked
+by :mod:`dotloc.models.reduction`; the loss adds what it needs of the network (PDL's offset
+head); precision ``auto`` means 16-mixed on GPU and 32 on CPU. Wrong values end here, with a
+message that lists the choices or says what to fix.
 """
 
 from __future__ import annotations
@@ -14,9 +16,12 @@ import torch
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 from dotloc.errors import ConfigError
-from dotloc.losses import LOSSES
+from dotloc.losses import loss_network_options
 from dotloc.models.encoders import check_encoder_name
-from dotloc.models.stems import STEMS
+from dotloc.models.reduction import check_factor, check_stem, factor_from_sizes, mask_size_for
+
+#: The smallest mask side a training run accepts, in cells.
+MIN_MASK_CELLS = 8
 
 
 def resolve_stem(cfg: DictConfig) -> str:
@@ -26,36 +31,17 @@ def resolve_stem(cfg: DictConfig) -> str:
         if not isinstance(cfg.pd, bool):
             raise ConfigError(f"pd must be true or false; got pd={cfg.pd!r}.")
         stem = "pd" if cfg.pd else "interpolate"
-    if stem not in STEMS:
-        raise ConfigError(f"Unknown model.stem {stem!r}; choose one of {', '.join(STEMS)}.")
-    return stem
+    return check_stem(stem, "model.stem")
 
 
 def resolve_factor(image_size: list[int], mask_size: list[int] | None, factor: int | None, stem: str) -> tuple[int, list[int]]:
     """The reduction factor and mask size, checked against the network input size."""
-    width, height = (int(v) for v in image_size)
     if factor is None:
         if not mask_size:
             raise ConfigError("Set data.mask_size or model.factor: the reduction factor follows from them.")
-        mask_w, mask_h = (int(v) for v in mask_size)
-        if width % mask_w or height % mask_h or width // mask_w != height // mask_h:
-            raise ConfigError(
-                f"data.image_size {width}x{height} is not one integer multiple of data.mask_size "
-                f"{mask_w}x{mask_h}; set sizes with one factor for both sides, or set model.factor."
-            )
-        factor = width // mask_w
-    if not isinstance(factor, int) or factor < 1 or factor & (factor - 1) or (factor == 1 and stem != "none"):
-        raise ConfigError(
-            f"The reduction factor must be a power of two (>= 2 with stem {stem!r}); got {factor!r}. "
-            f"Set model.factor or data.image_size / data.mask_size."
-        )
-    if width % factor or height % factor or width // factor < 8 or height // factor < 8:
-        raise ConfigError(
-            f"Factor {factor} does not fit data.image_size {width}x{height}: both sides must be "
-            f"multiples of the factor and give a mask of at least 8x8 cells. Use a smaller "
-            f"model.factor or a data.image_size that is a multiple of {factor}."
-        )
-    return factor, [width // factor, height // factor]
+        factor = factor_from_sizes(image_size, mask_size)
+    factor = check_factor(factor, stem)
+    return factor, mask_size_for(image_size, factor, "data.image_size", MIN_MASK_CELLS)
 
 
 def resolve_precision(precision: Any) -> Any:
@@ -77,15 +63,13 @@ def resolve_train_config(cfg: DictConfig) -> DictConfig:
     """Check ``cfg`` and fill in stem, factor, mask size and precision (in place; returned)."""
     stem = resolve_stem(cfg)
     check_encoder_name(cfg.encoder.name)
-    if cfg.loss.name not in LOSSES:
-        raise ConfigError(f"Unknown loss {cfg.loss.name!r}; choose one of {', '.join(LOSSES)} (loss=pdl).")
+    loss = OmegaConf.to_container(cfg.loss, resolve=True)
+    needs = loss_network_options(loss.pop("name", None), **loss)  # e.g. PDL's offset head
     factor, mask_size = resolve_factor(
         list(cfg.data.image_size), list(cfg.data.get("mask_size") or []) or None, cfg.model.get("factor"), stem
     )
-    offset_weight = float(cfg.loss.get("offset_weight", 0.0) or 0.0)
     with open_dict(cfg):
-        if offset_weight > 0:
-            cfg.model.offset_head = True  # the offset term needs the head
+        cfg.model.merge_with(needs)
         cfg.model.stem = stem
         cfg.model.factor = factor
         cfg.data.mask_size = mask_size

@@ -13,11 +13,11 @@ from dotloc.errors import ConfigError, NonFiniteLossError
 from dotloc.evaluation.metric import LocalizationMetrics
 from dotloc.inference.predict_points import predict_points
 from dotloc.inference.sliding_window import as_tile_counts
-from dotloc.losses import READOUT, build_loss
+from dotloc.losses import build_loss, loss_readout
 from dotloc.models import build_model
 from dotloc.point_extraction import extract_points
 from dotloc.targets import gaussian_targets, point_sigmas
-from dotloc.training.optim import SCHEDULERS, build_optimizer
+from dotloc.training.optim import build_optimizer, build_scheduler
 
 NONFINITE = ("raise", "skip")
 
@@ -64,14 +64,14 @@ class DotModule(L.LightningModule):
         loss_name = loss.pop("name")
         model = dict(model)
         weights = model.pop("encoder_weights", None)
-        model.setdefault("readout", READOUT.get(loss_name, "sigmoid"))
+        model.setdefault("readout", loss_readout(loss_name))
         self.network = build_model(encoder_weights=weights, **model)
         self.network.set_normalization(normalization["mean"], normalization["std"])
         targets = dict(targets or {})
         self.target_options = targets
-        if loss_name == "pdl":
-            loss.setdefault("subpixel", bool(targets.get("subpixel", False)))
-        self.loss_fn = build_loss(loss_name, factor=self.network.factor, **loss)
+        # sub-pixel targets, unless the loss options say otherwise (as the loss options of earlier checkpoints do)
+        subpixel = bool(loss.pop("subpixel", targets.get("subpixel", False)))
+        self.loss_fn = build_loss(loss_name, factor=self.network.factor, subpixel=subpixel, **loss)
         # Stored so a checkpoint rebuilds the network without downloading weights again.
         self.save_hyperparameters(
             {
@@ -100,7 +100,7 @@ class DotModule(L.LightningModule):
         self.skipped_batches = 0
         self.test_results: dict[str, Any] = {}
         # the name test metrics are logged under: "test", or "test_held_out" for a second test
-        # on the synthetic set's held-out styles (see dotloc.training.pipeline)
+        # on the synthetic set's held-out styles (see dotloc.training.train_task)
         self.test_stage = "test"
 
     # -- shared ---------------------------------------------------------------------------
@@ -224,16 +224,12 @@ class DotModule(L.LightningModule):
         optimizer = build_optimizer(self.parameters(), **opt_cfg)
         sched_cfg = dict(self.hparams.scheduler)
         name = sched_cfg.pop("name", "cosine_epoch")
-        if name in (None, "none"):
+        if name in (None, "none"):  # a constant rate: the trainer's step counts are not needed
             return optimizer
-        if name not in SCHEDULERS:
-            raise ConfigError(
-                f"Unknown scheduler {name!r}; choose one of {', '.join(SCHEDULERS)} or none."
-            )
         per_epoch = self.steps_per_epoch()
         total = self.trainer.estimated_stepping_batches
         total = int(total) if math.isfinite(total) else per_epoch * max(1, self.trainer.max_epochs or 1)
-        scheduler = SCHEDULERS[name](optimizer, per_epoch, total, **sched_cfg)
+        scheduler = build_scheduler(optimizer, per_epoch, total, name, **sched_cfg)
         return {"optimizer": optimizer, "lr_scheduler": {"scheduler": scheduler, "interval": "step"}}
 
     def steps_per_epoch(self) -> int:

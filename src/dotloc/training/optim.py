@@ -1,7 +1,10 @@
-"""Optimiser and learning-rate schedules: the authors' per-epoch cosine, or one warm-up + cosine.
+"""Optimisers and learning-rate schedules by name: one registry each.
 
-Every schedule is a builder ``(optimizer, steps_per_epoch, total_steps, **options)`` in
-:data:`SCHEDULERS`, stepped every optimiser step; ``scheduler.name`` in the config picks one.
+``optimizer.name`` picks a class of :data:`OPTIMIZERS` (AdamW, the paper's; Adam, SGD), built as
+``cls(params, lr=..., weight_decay=..., **options)``. ``scheduler.name`` picks a builder of
+:data:`SCHEDULERS`, ``(optimizer, steps_per_epoch, total_steps, **options)``, stepped every
+optimiser step: the authors' per-epoch cosine, or one warm-up + cosine; ``none`` keeps the rate
+constant. A new one is a function or class and one line in its registry.
 """
 
 from __future__ import annotations
@@ -10,19 +13,22 @@ from typing import Any
 
 import torch
 
+from dotloc.errors import ConfigError
+
+#: Optimiser classes by ``optimizer.name`` (case-insensitive).
+OPTIMIZERS: dict[str, type[torch.optim.Optimizer]] = {
+    "adamw": torch.optim.AdamW,
+    "adam": torch.optim.Adam,
+    "sgd": torch.optim.SGD,
+}
+
 
 def build_optimizer(params, name: str = "adamw", lr: float = 3e-4, weight_decay: float = 0.01, **options: Any):
-    """AdamW (the paper) or Adam / SGD, by name."""
-    from dotloc.errors import ConfigError
-
-    name = name.lower()
-    if name == "adamw":
-        return torch.optim.AdamW(params, lr=lr, weight_decay=weight_decay, **options)
-    if name == "adam":
-        return torch.optim.Adam(params, lr=lr, weight_decay=weight_decay, **options)
-    if name == "sgd":
-        return torch.optim.SGD(params, lr=lr, weight_decay=weight_decay, **options)
-    raise ConfigError(f"Unknown optimizer {name!r}; choose adamw, adam or sgd.")
+    """The optimiser registered as ``name`` (AdamW, the paper's, by default) over ``params``."""
+    key = str(name).lower()
+    if key not in OPTIMIZERS:
+        raise ConfigError(f"Unknown optimizer {name!r}; choose one of {', '.join(OPTIMIZERS)} (optimizer.name=adamw).")
+    return OPTIMIZERS[key](params, lr=lr, weight_decay=weight_decay, **options)
 
 
 def cosine_per_epoch(
@@ -50,8 +56,6 @@ def warmup_cosine(
     """Linear warm-up from 1 % of the learning rate over ``warmup_epochs``, then one cosine decay
     to ``eta_min`` at the last step: the rate is lowest when the run ends, not at its peak at
     every epoch end as with :func:`cosine_per_epoch`."""
-    from dotloc.errors import ConfigError
-
     if warmup_epochs < 0:
         raise ConfigError(f"scheduler.warmup_epochs must be >= 0, got {warmup_epochs!r}")
     warmup = min(round(warmup_epochs * steps_per_epoch), max(0, total_steps - 1))
@@ -64,4 +68,22 @@ def warmup_cosine(
     return torch.optim.lr_scheduler.SequentialLR(optimizer, [ramp, decay], milestones=[warmup])
 
 
+#: Schedule builders by ``scheduler.name``.
 SCHEDULERS = {"cosine_epoch": cosine_per_epoch, "warmup_cosine": warmup_cosine}
+
+
+def build_scheduler(
+    optimizer: torch.optim.Optimizer,
+    steps_per_epoch: int,
+    total_steps: int,
+    name: str | None = "cosine_epoch",
+    **options: Any,
+):
+    """The schedule registered as ``name`` for ``optimizer``, or None for ``none`` / null."""
+    if name in (None, "none"):
+        return None
+    if name not in SCHEDULERS:
+        raise ConfigError(
+            f"Unknown scheduler {name!r}; choose one of {', '.join(SCHEDULERS)} or none (scheduler.name=...)."
+        )
+    return SCHEDULERS[name](optimizer, steps_per_epoch, total_steps, **options)
