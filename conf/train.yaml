@@ -1,11 +1,13 @@
 # python src/train.py [experiment=...] [encoder=...] [loss=pdl|mse] [pd=true|false] [data=...] [key=value ...]
-# Groups mirror the code: encoder/ (SMP/timm encoder), loss/ (PDL or MSE), data/ (dataset and
-# augmentation), trainer/ (Lightning Trainer arguments), logger/, callbacks/, experiment/.
+# Groups mirror the code (conf/README.md): model/ (the network), encoder/ (SMP/timm encoder),
+# loss/ (PDL or MSE), data/ (dataset and augmentation), trainer/ (Lightning Trainer arguments),
+# logger/, callbacks/, experiment/ (a whole recipe), ablation/ (a Table 4 row on top of it).
 defaults:
   - _self_
   - paths: default
   - hydra: default
   - data: synthetic
+  - model: dot
   - encoder: mit_b2
   - loss: pdl
   - trainer: default
@@ -20,7 +22,8 @@ experiment_name: null
 tags: []
 seed: 42
 
-# Pixel Distill stem (true) or bilinear interpolation to the mask size (false).
+# Pixel Distill stem (true) or bilinear interpolation to the mask size (false): the design
+# card's shortcut for model.stem, which wins when set (dotloc.training.config.resolve_stem).
 pd: true
 
 # A run directory (logs/train/runs/<date>_<time>) to resume from its checkpoints/last.ckpt
@@ -29,16 +32,6 @@ resume: null
 # Test the best checkpoint after fitting, on the training data's test split or, when
 # test_data is set (test_data=dronecrowd), on that dataset's.
 test: true
-
-model:
-  stem: null            # null: from pd (pd / interpolate); or none
-  factor: null          # null: data.image_size / data.mask_size; set it and the mask size follows
-  decoder_channels: [256, 128, 64, 32, 16]
-  n_heads: 3            # deep supervision on the three finest decoder levels
-  decoder_attention: null   # null, scse or cbam
-  stem_options: {}      # e.g. {coordinate_attention: false}
-  offset_head: false    # a 2-channel sub-cell offset head (on by itself when loss.offset_weight > 0)
-  pad_mode: replicate   # padding to a multiple of 32 * f: replicate (no learnable frame edge) or zeros (the authors)
 
 # Gaussian targets. The paper: 3x3 (radius 1), sigma 0.5 cells, on cell int(x / f).
 targets:
@@ -53,13 +46,15 @@ targets:
   min_sigma: 0.3
   max_sigma: 2.0
 
+# By name from the registries of dotloc.training.optim: OPTIMIZERS (adamw, adam, sgd; further
+# keys go to the torch class) and SCHEDULERS (further keys go to the builder).
 optimizer:
   name: adamw
   lr: 3.0e-4
   weight_decay: 0.01    # torch's AdamW default, as in the authors' code
 
 scheduler:
-  name: cosine_epoch    # CosineAnnealingLR per step, T_max = steps per epoch // 2; or none
+  name: cosine_epoch    # CosineAnnealingLR per step, T_max = steps per epoch // 2; warmup_cosine (+ warmup_epochs); or none
   eta_min: 0.0
 
 # Point extraction in validation and test (and the default for eval / predict).

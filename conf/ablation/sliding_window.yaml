@@ -1,14 +1,13 @@
 # @package _global_
-# Table 3 row "Dot + SW": a model without a stem (factor 1), trained on random tiles of the frame
-# at native resolution, evaluated with strategy=sliding_window (4x4 tiles for 4K, 2x2 for Full
-# HD). Set data.train_crop to the tile size: frame size / tiles (UP-COUNT: [960, 544]).
+# Table 3 row "Dot + SW": a model without a stem (factor 1, model=stemless), trained on random
+# tiles of the frame at native resolution, evaluated with strategy=sliding_window (4x4 tiles for
+# 4K, 2x2 for Full HD). Set data.train_crop to the tile size: frame size / tiles (UP-COUNT:
+# [960, 544]).
 defaults:
   - override /loss: pdl
+  - override /model: stemless
 
 pd: false
-model:
-  stem: none
-  factor: 1
 data:
   train_crop: ???
 # Validation and test run with the same tiles as eval (strategy=sliding_window): on whole
