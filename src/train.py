@@ -23,7 +23,7 @@ def main(cfg: DictConfig) -> float | None:
 
     def task() -> dict:
         # imported after run_task's option check: a bad override is refused before torch loads
-        from dotloc.training.pipeline import train
+        from dotloc.training.train_task import train
 
         return train(cfg)
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from dotloc.training.pipeline import train
+from dotloc.training.train_task import train
 
 from .conftest import TINY_SYNTHETIC, compose_train, tiny_overrides
 

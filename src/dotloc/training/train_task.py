@@ -1,6 +1,8 @@
-"""``train(cfg)``: data, model, callbacks, loggers and trainer from a Hydra config; fit, then test.
+"""The training task, ``train(cfg)``: data, model, callbacks, loggers and trainer from a Hydra
+config; fit, then test.
 
-Used by ``src/train.py``; kept in the package so that tests and notebooks can call it.
+Used by ``src/train.py`` (as ``tracking/track_task.py`` by ``src/track.py``); kept in the
+package so that tests and notebooks can call it.
 """
 
 from __future__ import annotations
@@ -12,6 +14,9 @@ from pathlib import Path
 from typing import Any
 
 import lightning as L
+import torch
+from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
 from hydra.utils import instantiate
 from lightning.pytorch.plugins import TorchCheckpointIO
 from omegaconf import DictConfig, OmegaConf, open_dict
@@ -19,6 +24,7 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 from dotloc.checkpoint import atomic_torch_save
 from dotloc.diskspace import naming_disk_full
 from dotloc.errors import ConfigError, DataError
+from dotloc.models.reduction import mask_size_for
 from dotloc.option_types import check_config
 from dotloc.training.config import model_arguments, resolve_train_config
 from dotloc.training.csv_log import keep_csv_history
@@ -72,7 +78,7 @@ def load_resume_config(cfg: DictConfig, overrides: list[str] | None = None) -> t
             f"resume={run_dir} continues the run with its saved config; only value overrides such "
             f"as trainer.max_epochs=150 or test=false can be added, not the group choices {chosen}."
         )
-    network = [o for o, k in zip(extra, keys) if k == "pd" or k.startswith(ARCHITECTURE_KEYS)]
+    network = [o for o, k in zip(extra, keys) if k.startswith(ARCHITECTURE_KEYS)]
     if network:
         raise ConfigError(
             f"resume={run_dir}: {network} would change the network that {last.name} holds; a "
@@ -94,23 +100,19 @@ def load_resume_config(cfg: DictConfig, overrides: list[str] | None = None) -> t
 
 
 def _config_groups() -> set[str]:
-    """The config groups (encoder, loss, data, ...): the running Hydra job's, else conf/'s."""
+    """The config groups (model, encoder, loss, data, ...): the running Hydra job's, else conf/'s."""
     try:
-        from hydra.core.hydra_config import HydraConfig
-
         return {name.split("/")[0] for name in HydraConfig.get().runtime.choices}
     except ValueError:  # not running under Hydra
         conf = Path(__file__).resolve().parents[3] / "conf"
         if conf.is_dir():
             return {p.name for p in conf.iterdir() if p.is_dir()}
-        return {"paths", "hydra", "data", "encoder", "loss", "trainer", "logger", "callbacks",
-                "test_data", "experiment", "ablation"}
+        return {"paths", "hydra", "data", "model", "encoder", "loss", "trainer", "logger",
+                "callbacks", "test_data", "experiment", "ablation"}
 
 
 def _command_line_overrides() -> list[str]:
     try:
-        from hydra.core.hydra_config import HydraConfig
-
         return list(HydraConfig.get().overrides.task)
     except ValueError:  # not running under Hydra
         return []
@@ -139,9 +141,6 @@ def run_summary(cfg: DictConfig) -> dict[str, Any]:
 
 def _sweep_group(cfg: DictConfig) -> str | None:
     try:
-        from hydra.core.hydra_config import HydraConfig
-        from hydra.types import RunMode
-
         hydra_cfg = HydraConfig.get()
         if hydra_cfg.mode == RunMode.MULTIRUN:
             return Path(hydra_cfg.sweep.dir).name
@@ -212,8 +211,6 @@ DISK_FULL_HINT = (
 def tensor_bytes(obj: Any) -> int:
     """Bytes of the tensors in ``obj`` (nested dicts, lists and tuples): about what
     ``torch.save`` writes."""
-    import torch
-
     if isinstance(obj, torch.Tensor):
         return obj.numel() * obj.element_size()
     if isinstance(obj, dict):
@@ -347,14 +344,9 @@ def build_test_datamodule(cfg: DictConfig, datamodule):
     if not cfg.get("test_data"):
         return datamodule
     test_cfg = cfg.test_data.copy()
-    factor = cfg.model.factor
-    width, height = (int(v) for v in test_cfg.image_size)
-    if width % factor or height % factor:
-        raise ConfigError(
-            f"test_data.image_size {width}x{height} is not a multiple of the model's factor {factor}."
-        )
+    mask_size = mask_size_for(test_cfg.image_size, int(cfg.model.factor), "test_data.image_size")
     with open_dict(test_cfg):
-        test_cfg.mask_size = [width // factor, height // factor]
+        test_cfg.mask_size = mask_size
         for key in ("num_workers", "batch_size", "eval_batch_size"):  # the loaders follow data.*
             test_cfg[key] = cfg.data.get(key)
         test_cfg.mean = [float(v) for v in datamodule.mean]
