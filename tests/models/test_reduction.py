@@ -51,7 +51,7 @@ def test_factor_from_sizes() -> None:
 
 def test_mask_size_for() -> None:
     assert mask_size_for([1920, 1088], 2) == [960, 544]
-    with pytest.raises(ConfigError, match=r"Factor 16 does not fit test_data\.image_size 1920x1080: .* test_data\.image_size=\[1920,1088\]"):
+    with pytest.raises(ConfigError, match=r"Factor 16 does not fit test_data\.image_size 1920x1080: .*multiple of the model's factor 16; set test_data\.image_size=\[1920,1088\]\.$"):
         mask_size_for([1920, 1080], 16, "test_data.image_size")
     with pytest.raises(ConfigError, match="at least 8x8 cells"):
         mask_size_for([512, 288], 64, min_cells=8)

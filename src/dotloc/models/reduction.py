@@ -59,17 +59,22 @@ def factor_from_sizes(
 
 
 def mask_size_for(
-    image_size: Sequence[int], factor: int, option: str = "data.image_size", min_cells: int = 1
+    image_size: Sequence[int],
+    factor: int,
+    option: str = "data.image_size",
+    min_cells: int = 1,
+    hint: str = "",
 ) -> list[int]:
     """The mask size ``image_size / factor`` (width, height), refused when the factor does not
-    divide both sides or leaves fewer than ``min_cells`` cells on a side."""
+    divide both sides or leaves fewer than ``min_cells`` cells on a side; ``hint`` is added to
+    the message's advice (``" or a smaller model.factor"``)."""
     width, height = (int(v) for v in image_size)
     if width % factor or height % factor or width // factor < min_cells or height // factor < min_cells:
         fit = [max(min_cells, math.ceil(v / factor)) * factor for v in (width, height)]
         cells = f" and give a mask of at least {min_cells}x{min_cells} cells" if min_cells > 1 else ""
         raise ConfigError(
-            f"Factor {factor} does not fit {option} {width}x{height}: both sides must be "
-            f"multiples of the factor{cells}. Use a smaller model.factor or "
-            f"{option}=[{fit[0]},{fit[1]}]."
+            f"Factor {factor} does not fit {option} {width}x{height}: both sides must be a "
+            f"multiple of the model's factor {factor}{cells}; set {option}=[{fit[0]},{fit[1]}]"
+            f"{hint}."
         )
     return [width // factor, height // factor]

@@ -41,7 +41,7 @@ def resolve_factor(image_size: list[int], mask_size: list[int] | None, factor: i
             raise ConfigError("Set data.mask_size or model.factor: the reduction factor follows from them.")
         factor = factor_from_sizes(image_size, mask_size)
     factor = check_factor(factor, stem)
-    return factor, mask_size_for(image_size, factor, "data.image_size", MIN_MASK_CELLS)
+    return factor, mask_size_for(image_size, factor, "data.image_size", MIN_MASK_CELLS, " or a smaller model.factor")
 
 
 def resolve_precision(precision: Any) -> Any:
