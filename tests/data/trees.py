@@ -95,3 +95,25 @@ def write_dronecrowd(
                 scipy.io.savemat(str(gt), makers[count % 3](points))
                 count += 1
     return root
+
+
+def write_points_csv(
+    root: Path,
+    frames: Mapping[str, Sequence[Sequence[float]]],
+    splits: Mapping[str, str] | None = None,
+    size: tuple[int, int] = (64, 48),
+    images: Sequence[str] | None = None,
+) -> Path:
+    """Write ``root`` in the folder + CSV layout: ``frames`` {image name: points}; an image
+    without points gets one ``name,,`` row. ``splits`` {name: split} adds the split column;
+    ``images`` (default: the names of ``frames``) are the JPEGs written under ``images/``."""
+    header = "image,x,y,split\n" if splits is not None else "image,x,y\n"
+    tail = (lambda name: f",{splits[name]}") if splits is not None else (lambda name: "")
+    rows = []
+    for name, points in frames.items():
+        rows += [f"{name},{x},{y}{tail(name)}\n" for x, y in points] or [f"{name},,{tail(name)}\n"]
+    root.mkdir(parents=True, exist_ok=True)
+    (root / "points.csv").write_text(header + "".join(rows))
+    for index, name in enumerate(frames if images is None else images):
+        write_jpeg(root / "images" / name, frame(*size, seed=index))
+    return root
