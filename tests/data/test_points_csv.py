@@ -20,7 +20,7 @@ from dotloc.data import (
 from dotloc.data.datamodule import DotDataModule
 from dotloc.errors import ConfigError, DataError
 from dotloc.evaluation.ground_truth import split_ground_truth
-from tests.data.trees import frame, write_jpeg, write_points_csv
+from tests.data.trees import frame, write_dronecrowd, write_jpeg, write_points_csv, write_upcount
 
 FRAMES = {
     "a/0001.jpg": [[1.0, 2.0], [10.5, 20.25]],
@@ -191,3 +191,26 @@ def test_data_module_reads_points_csv(tmp_path: Path) -> None:
     dm = DotDataModule("points_csv", empty, (64, 48), (16, 12), num_workers=0)
     with pytest.raises(DataError, match=r"The val split has no frames \(.*points.csv, rows of split val\)"):
         dm.check_splits()
+
+
+@pytest.mark.parametrize("dataset", ["upcount", "dronecrowd", "points_csv"])
+def test_loader_ground_truth_is_the_labels_only_mode(tmp_path: Path, dataset: str) -> None:
+    """The test loader's ``orig_points`` equal the labels-only reader's points exactly, points
+    outside the frame included (unclipped), so an evaluation may take either."""
+    outside = [[70.0, 3.0], [-1.5, 47.25], [12.125, 30.5]]  # 64 x 48 frames
+    if dataset == "upcount":
+        root = write_upcount(tmp_path / "u", {"test": {"0001": [outside, []], "0002": [[[1, 1]]]}})
+    elif dataset == "dronecrowd":
+        root = write_dronecrowd(tmp_path / "d", {"test": {1: 3, 2: 2}})
+    else:
+        root = write_points_csv(tmp_path / "c", {"x.jpg": outside, "y.jpg": [], "z.jpg": [[1, 1]]})
+    dm = DotDataModule(
+        dataset, root, image_size=(64, 48), mask_size=(16, 12), batch_size=2, num_workers=0
+    )
+    gt = split_ground_truth(dataset, root, "test")
+    seen = []
+    for batch in dm.test_dataloader():
+        for stem, points in zip(batch["stem"], batch["orig_points"]):
+            np.testing.assert_array_equal(points.numpy().astype(np.float64), gt.points[stem])
+            seen.append(stem)
+    assert sorted(seen) == sorted(gt.points) and len(seen) > 1

@@ -73,6 +73,7 @@ __all__ = [
 
 def __getattr__(name: str) -> Any:
     if name == "DotDataModule":
+        # imported on first use for speed: readers and generator workers skip Lightning
         from dotloc.data import datamodule
 
         return getattr(datamodule, name)

@@ -144,8 +144,9 @@ class FrameDataset(Dataset):
             self.issues.add("clipped_points", outside)
             self.issues.add("clipped_files")
             if farthest > FAR_OUTSIDE_PX and self.issues.first("far_outside_warned"):
+                where = record.labels if record.labels is not None else f"points of {record.image}"
                 warn(
-                    f"{record.labels}: {outside} point(s) lie outside the {width}x{height} frame, "
+                    f"{where}: {outside} point(s) lie outside the {width}x{height} frame, "
                     f"up to {farthest:.1f} px (more than the usual pixel or two): are the labels "
                     "for this image? They were clipped to the frame; further clipping is only "
                     "counted and reported at the end"
