@@ -13,6 +13,8 @@ from collections.abc import Sequence
 
 import torch
 
+from dotloc.errors import ConfigError
+
 
 def point_cells(
     points: torch.Tensor, image_size: tuple[int, int], mask_size: tuple[int, int]
@@ -74,8 +76,6 @@ def point_sigmas(
 
     Adaptive sigmas are clipped to [min_sigma, max_sigma].
     """
-    from dotloc.errors import ConfigError
-
     out = []
     for b, p in enumerate(points):
         n = p.shape[0]
