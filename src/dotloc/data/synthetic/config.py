@@ -42,7 +42,8 @@ class SyntheticConfig:
     Style (see :mod:`dotloc.data.synthetic.families`): every sequence draws one family per
     factor; ``held_out`` (``"factor:family"`` names) are never used for train/val/test, only for
     the extra split ``test_held_out`` (``n_test_sequences`` sequences, mirroring the test split's
-    altitudes and crowd sizes) written when ``held_out_test`` is true. ``families`` narrows the
+    altitudes, crowd sizes and labelled heads per sequence, see :mod:`.mirror`) written when
+    ``held_out_test`` is true. ``families`` narrows the
     in-style families (empty: all). ``distractor_density`` scales the non-people objects.
     """
 

@@ -98,6 +98,18 @@ class Crowd:
         """World positions (N, 2) of the body centres at frame ``t``."""
         return self.pos0 + self.vel * t + self.sway[t]
 
+    def subset(self, keep: np.ndarray) -> Crowd:
+        """The people ``keep`` (indices or a bool mask) of this crowd, in their order."""
+        fields = {}
+        for name, value in vars(self).items():
+            if name == "sway":
+                fields[name] = value[:, keep]
+            elif isinstance(value, np.ndarray):
+                fields[name] = value[keep]
+            else:
+                fields[name] = value
+        return Crowd(**fields)
+
     @classmethod
     def empty(cls, n_frames: int) -> Crowd:
         """A crowd of nobody."""

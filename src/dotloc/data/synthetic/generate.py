@@ -9,7 +9,8 @@ Layout (the same reader reads UP-COUNT and this)::
     <root>/synthetic.json                               manifest, written last
 
 ``test.txt`` holds in-style sequences (the families train and val use), ``test_held_out.txt`` as
-many sequences with the same altitudes and crowd sizes in the held-out families only; the
+many sequences with the same altitudes, crowd sizes and labelled heads (each matches its in-style
+twin's) in the held-out families only; the
 manifest's ``families`` maps every sequence to its family per factor, ``style_pools`` lists the
 in-style and held-out families.
 

@@ -17,7 +17,9 @@ from dotloc.data.synthetic.config import SyntheticConfig
 from dotloc.errors import DataError
 
 GENERATOR = "dotloc.data.synthetic"
-GENERATOR_VERSION = 3  # 2: splits stratified by crowd size too; 3: style families, held-out test
+#: 2: splits stratified by crowd size too; 3: style families, held-out test; 4: every held-out
+#: sequence shows as many labelled heads as its in-style twin (in-style frames unchanged)
+GENERATOR_VERSION = 4
 MANIFEST = "synthetic.json"
 MARKER = ".synthetic_incomplete"
 

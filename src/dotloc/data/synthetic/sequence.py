@@ -6,11 +6,13 @@ rendered alone, in any order or process, with identical results:
 - ``default_rng([seed, index, 0])``: the sequence's altitude and crowd size (its *plan*);
 - ``default_rng([seed, index, 3])``: its style families (one per factor, see :mod:`.families`);
 - ``default_rng([seed, index, 1])``: camera path, world, people and sensor style;
-- ``default_rng([seed, index, 2, t])``: frame ``t``'s sensor noise and jitter.
+- ``default_rng([seed, index, 2, t])``: frame ``t``'s sensor noise and jitter;
+- ``default_rng([seed, index, 4])``: a held-out sequence's choice of people (below).
 
 Splits: ``train``, ``val`` and ``test`` draw from the in-style families; ``test_held_out``
-(sequences numbered after all the others, one per test sequence with that sequence's altitude
-and crowd size) draws every factor from the held-out families.
+(sequences numbered after all the others, one per test sequence, its *twin*, with that
+sequence's altitude and crowd size) draws every factor from the held-out families, and its
+crowd is matched to show as many labelled heads as its twin's frames do (:mod:`.mirror`).
 
 Names follow UP-COUNT: sequence ``0007`` (1-based, 4 digits), frame ``0012`` (1-based, 4 digits),
 altitude with one decimal, e.g. ``0007__0012__61.5``.
@@ -44,6 +46,12 @@ from dotloc.data.synthetic.crowd import (
     view_capacity,
 )
 from dotloc.data.synthetic.families import DEFAULT_FAMILIES, draw_families
+from dotloc.data.synthetic.mirror import (
+    labelled_heads,
+    labelled_matrix,
+    match_crowd,
+    occluder_view,
+)
 from dotloc.data.synthetic.sensor import SensorStyle, apply_sensor, sample_style
 from dotloc.data.synthetic.world import World, build_world
 
@@ -57,7 +65,8 @@ class SequencePlan:
     """What a sequence will be: number, name, split, altitude, crowd size, length, style families.
 
     ``families`` is ``((factor, family), ...)`` in :data:`.families.FACTORS` order; empty means
-    the first family of each factor.
+    the first family of each factor. ``twin`` (held-out sequences) is the index of the in-style
+    test sequence whose labelled heads this one matches; 0: none.
     """
 
     index: int
@@ -67,6 +76,7 @@ class SequencePlan:
     target_count: int
     n_frames: int
     families: tuple[tuple[str, str], ...] = ()
+    twin: int = 0
 
     def family(self, factor: str) -> str:
         """The family this sequence uses for ``factor``."""
@@ -179,6 +189,7 @@ def plan_sequences(config: SyntheticConfig) -> list[SequencePlan]:
                 twin.target_count,
                 config.eval_frames_per_sequence,
                 families,
+                twin.index,
             )
         )
     return plans
@@ -208,18 +219,35 @@ class SequenceRenderer:
             distractor_density=config.distractor_density,
         )
         focus = np.array([[p.x, p.y] for p in self.poses])
-        self.crowd: Crowd = sample_crowd(
-            rng,
-            self.world.blocked,
-            self.px_per_m,
-            self.view,
-            plan.target_count,
-            plan.n_frames,
-            focus,
-            config.head_diameter_m,
-            palette=plan.family("palette"),
-            person=plan.family("person"),
-        )
+        start = rng.bit_generator.state
+
+        def sample(target: int) -> Crowd:
+            rng.bit_generator.state = start
+            return sample_crowd(
+                rng,
+                self.world.blocked,
+                self.px_per_m,
+                self.view,
+                target,
+                plan.n_frames,
+                focus,
+                config.head_diameter_m,
+                palette=plan.family("palette"),
+                person=plan.family("person"),
+            )
+
+        if plan.twin:
+            cap = min(config.max_count, view_capacity(self.view, self.px_per_m))
+            self.crowd: Crowd = match_crowd(
+                sample,
+                self.labelled,
+                twin_heads(config, plan),
+                plan.target_count,
+                max(cap, plan.target_count),
+                np.random.default_rng([config.seed, plan.index, 4]),
+            )
+        else:
+            self.crowd = sample(plan.target_count)
         style = sample_style(rng, plan.family("sensor"))
         tint = np.array(self.world.light_tint)
         self.style: SensorStyle = dataclasses.replace(
@@ -236,18 +264,20 @@ class SequenceRenderer:
     def background(self, t: int) -> tuple[np.ndarray, np.ndarray]:
         """The world seen in frame ``t`` without people or sensor effects, and its occluder mask."""
         matrix = view_to_world(self.poses[t], self.view)
-        flags = cv2.WARP_INVERSE_MAP
         base = cv2.warpAffine(
             self.world.image,
             matrix,
             self.view,
-            flags=cv2.INTER_LINEAR | flags,
+            flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
             borderMode=cv2.BORDER_REFLECT,
         )
-        occluded = cv2.warpAffine(
-            self.world.occluder, matrix, self.view, flags=cv2.INTER_NEAREST | flags, borderValue=0
-        )
-        return base, occluded
+        return base, occluder_view(self.world.occluder, self.poses[t], self.view)
+
+    def labelled(self, crowd: Crowd | None = None) -> np.ndarray:
+        """(F, N) bool: which people of ``crowd`` (default: the sequence's) each frame labels."""
+        crowd = self.crowd if crowd is None else crowd
+        occluded = [occluder_view(self.world.occluder, p, self.view) for p in self.poses]
+        return labelled_matrix(crowd, self.poses, occluded, self.view)
 
     def shade(self, t: int) -> np.ndarray | None:
         """The world's cast shadows (uint8, 255 = full shadow) seen in frame ``t``, or None."""
@@ -281,6 +311,13 @@ class SequenceRenderer:
         frame_rng = np.random.default_rng([cfg.seed, self.plan.index, 2, t])
         image = apply_sensor(image, self.style, frame_rng, cfg.photometric, cfg.blur, cfg.noise)
         return Frame(image, points, ids, self.plan.name, t + 1, self.plan.altitude, head_mask)
+
+
+def twin_heads(config: SyntheticConfig, plan: SequencePlan) -> int:
+    """Labelled heads, all frames together, of held-out ``plan``'s in-style twin, flown for as
+    many frames as ``plan``."""
+    twin = dataclasses.replace(plan_sequences(config)[plan.twin - 1], n_frames=plan.n_frames)
+    return int(SequenceRenderer(config, twin).labelled().sum())
 
 
 def render_people(
@@ -344,13 +381,7 @@ def render_people(
             factor = 1.0 - (shade[drawn].astype(np.float32) / 255.0)[:, None] * tint
             layer[drawn] = np.clip(layer[drawn] * factor, 0, 255).astype(np.uint8)
     layer = np.where(occluded[..., None] > 0, base, layer)
-    inside = (
-        (heads[:, 0] >= 0) & (heads[:, 0] <= w - 1) & (heads[:, 1] >= 0) & (heads[:, 1] <= h - 1)
-    )
-    idx = np.nonzero(inside)[0]
-    cols = np.round(heads[idx, 0]).astype(np.int64)
-    rows = np.round(heads[idx, 1]).astype(np.int64)
-    idx = idx[occluded[rows, cols] == 0]
+    idx = labelled_heads(heads, occluded, view)
     if head_mask is not None:
         head_mask[occluded > 0] = 0
     return layer, heads[idx].copy(), idx.astype(np.int64), head_mask
