@@ -41,24 +41,11 @@ overlap and ``input_size=[w,h]`` resizes every model input.
 
 Options: conf/eval.yaml. Bad input (a missing checkpoint, dataset or prediction file, a
 checkpoint that does not fit its architecture) ends with a message on stderr and exit status 2.
+
+The program is dotloc.entry_points.eval, installed as dotloc-eval.
 """
 
-from __future__ import annotations
-
-import hydra
-from omegaconf import DictConfig
-
-from dotloc.cli import run_task
-
-
-@hydra.main(version_base="1.3", config_path="../conf", config_name="eval")
-def main(cfg: DictConfig) -> float:
-    """Entry point; returns the L-mAP (what Hydra sweepers optimise)."""
-    from dotloc.evaluation.runner import run_eval
-
-    result = run_task(lambda: run_eval(cfg))
-    return result.lmap
-
+from dotloc.entry_points.eval import main
 
 if __name__ == "__main__":
     main()

@@ -11,26 +11,11 @@ e.g. from src/track.py). Writes ``metrics.json`` (HOTA, DetA, AssA, MOTA, IDF1, 
 TrackEval; T-mAP / T-AP@10,15,20 of the DroneCrowd toolkit; Tr-MAE, Tr-nMAE, video MAE / RMSE /
 WRAE) and ``per_sequence.csv`` into the run directory (logs/eval_tracks/runs/<date>_<time>).
 See docs/tracking.md for how points are scored as boxes, and conf/eval_tracks.yaml.
+
+The program is dotloc.entry_points.eval_tracks, installed as dotloc-eval-tracks.
 """
 
-from __future__ import annotations
-
-import hydra
-from omegaconf import DictConfig
-
-from dotloc.cli import run_task
-
-
-@hydra.main(version_base="1.3", config_path="../conf", config_name="eval_tracks")
-def main(cfg: DictConfig) -> float:
-    """Entry point; returns HOTA (what Hydra sweepers optimise)."""
-    from dotloc.tracking.eval_task import format_summary, run_eval_tracks
-
-    report, paths = run_task(lambda: run_eval_tracks(cfg))
-    print(format_summary(report))
-    print(f"outputs in {paths['metrics_json'].parent}")
-    return float(report.metrics["hota"])
-
+from dotloc.entry_points.eval_tracks import main
 
 if __name__ == "__main__":
     main()

@@ -21,33 +21,11 @@ earlier runs inside the input folder are never read as input. Photos are turned 
 their EXIF orientation; a file declaring more than ``max_pixels`` (default 100 million) is
 refused before it is decoded. A full disk ends with ``error: Writing <file> (<size>) failed:
 the disk is full ...`` and exit status 2.
+
+The program is dotloc.entry_points.predict, installed as dotloc-predict.
 """
 
-from __future__ import annotations
-
-import json
-from pathlib import Path
-
-import hydra
-from omegaconf import DictConfig
-
-from dotloc.cli import run_task
-
-
-@hydra.main(version_base="1.3", config_path="../conf", config_name="predict")
-def main(cfg: DictConfig) -> None:
-    """Entry point."""
-    from dotloc.inference.predict_task import run_predict
-
-    summary = run_task(lambda: run_predict(cfg))
-    brief = {
-        k: summary[k]
-        for k in ("input", "n_images", "n_points", "n_frames", "counter", "counts", "mean_count")
-        if k in summary
-    }
-    print(json.dumps(brief))
-    print(f"outputs in {Path(summary['outputs']['summary_json']).parent}")
-
+from dotloc.entry_points.predict import main
 
 if __name__ == "__main__":
     main()

@@ -1,78 +1,9 @@
 """Browse training runs and turn them into the paper's tables and plots (offline).
 
-    python src/runs.py                                   # list all runs under logs/
-    python src/runs.py encoder=resnet18 pd=true --sort test_lmap
-    python src/runs.py report logs/train/multiruns/2026-12-13_10-00-00   # Table 4 + L-AP plot
-    python src/runs.py report loss=pdl data=synthetic --out reports/pdl
-
-Filters are ``key=value`` on the run record (data, encoder, loss, pd, stem, status, sweep,
-tags, ...). A report writes ablation.md, ablation.csv and lap_curves.png.
+The program is dotloc.entry_points.runs (installed as dotloc-runs); see its docstring.
 """
 
-from __future__ import annotations
-
-import argparse
-import sys
-from pathlib import Path
-
-from rich.console import Console
-from rich.table import Table
-
-from dotloc.errors import DotlocError
-from dotloc.reporting.runs import (
-    COLUMNS,
-    filter_runs,
-    find_runs,
-    runs_rows,
-    sort_runs,
-    write_report,
-)
-
-
-def parse(argv: list[str]) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("args", nargs="*", help="[report] [DIR] [key=value ...]")
-    parser.add_argument("--logs", default="logs", help="root of the run records (default: logs)")
-    parser.add_argument("--sort", default=None, help="column to sort by, e.g. test_lmap, best_val, started")
-    parser.add_argument("--ascending", action="store_true", help="sort ascending")
-    parser.add_argument("--limit", type=int, default=None, help="show at most this many runs")
-    parser.add_argument("--out", default=None, help="report directory (default: <DIR>/report or reports/latest)")
-    return parser.parse_args(argv)
-
-
-def main(argv: list[str] | None = None) -> int:
-    ns = parse(sys.argv[1:] if argv is None else argv)
-    args = list(ns.args)
-    report = bool(args) and args[0] == "report"
-    if report:
-        args = args[1:]
-    root = Path(ns.logs)
-    if args and "=" not in args[0]:
-        root = Path(args.pop(0))
-    try:
-        found = find_runs(root, warn=lambda message: print(f"warning: {message}", file=sys.stderr))
-        runs = sort_runs(filter_runs(found, args), ns.sort, descending=not ns.ascending)
-        if ns.limit:
-            runs = runs[: ns.limit]
-        console = Console()
-        if report:
-            out = Path(ns.out) if ns.out else (root / "report" if root != Path(ns.logs) else Path("reports/latest"))
-            paths = write_report(runs, out)
-            console.print(paths["markdown"].read_text())
-            for kind, path in paths.items():
-                console.print(f"{kind}: {path}")
-            return 0
-        table = Table(title=f"{len(runs)} runs under {root}")
-        for column in COLUMNS:
-            table.add_column(column, overflow="fold")
-        for row in runs_rows(runs):
-            table.add_row(*row)
-        console.print(table)
-        return 0
-    except DotlocError as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-
+from dotloc.entry_points.runs import run
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

@@ -13,30 +13,11 @@ with ``src/eval_tracks.py tracks=<out>/tracks gt=...``), per sequence the output
 counter (``<seq>/annotated.mp4``, ``positions.csv`` / ``.geojson``, ``crossings.csv`` /
 ``.geojson``), ``summary.json`` (people per flight, ms per frame) and, when the input has
 ground truth, ``metrics.json`` + ``per_sequence.csv``. ``tracker=`` picks conf/tracker/*.yaml.
+
+The program is dotloc.entry_points.track, installed as dotloc-track.
 """
 
-from __future__ import annotations
-
-import json
-
-import hydra
-from omegaconf import DictConfig
-
-from dotloc.cli import run_task
-
-
-@hydra.main(version_base="1.3", config_path="../conf", config_name="track")
-def main(cfg: DictConfig) -> None:
-    """Entry point."""
-    from dotloc.tracking.track_task import run_track
-
-    summary = run_task(lambda: run_track(cfg))
-    brief = {"n_people": summary["n_people"], "sequences": len(summary["sequences"])}
-    if "metrics" in summary:
-        brief.update({k: summary["metrics"][k] for k in ("hota", "idsw", "tr_mae", "tr_nmae")})
-    print(json.dumps(brief))
-    print(f"outputs in {summary['out']}")
-
+from dotloc.entry_points.track import main
 
 if __name__ == "__main__":
     main()

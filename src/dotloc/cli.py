@@ -1,18 +1,71 @@
-"""Shared helpers of the entry scripts in ``src/``."""
+"""What every command-line program shares: its Hydra main and its error handling.
+
+Each program is a module of :mod:`dotloc.entry_points` whose ``main`` is made by
+:func:`hydra_entry` and runs its task through :func:`run_task`. ``src/<name>.py`` is a shim
+of it (``python src/eval.py ...``) and pyproject's ``[project.scripts]`` installs it as
+``dotloc-<name>``: both read the configs in the checkout's ``conf/``.
+"""
 
 from __future__ import annotations
 
+import functools
 import logging
 import sys
 from collections.abc import Callable
+from pathlib import Path
 from typing import TypeVar
 
-import dotloc.training.resolvers  # noqa: F401  (registers ${dotloc.first:...} for the configs)
+import hydra
+from omegaconf import DictConfig
+
 from dotloc.errors import DotlocError
 from dotloc.option_types import check_command_line
+from dotloc.training.resolvers import register_resolvers
 
 T = TypeVar("T")
 log = logging.getLogger("dotloc")
+
+#: The Hydra configs: conf/ of the checkout that holds this package (src/dotloc/ -> ../../conf).
+CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
+
+
+def config_dir() -> Path:
+    """:data:`CONF_DIR`, or exit with status 2 and a message when it is not there.
+
+    The configs are not package data: they live in the checkout (``conf/``), so the
+    programs run from a clone installed with ``pip install -e .`` (or as ``python src/<name>.py``).
+    """
+    if not (CONF_DIR / "train.yaml").is_file():
+        print(
+            f"error: dotloc's Hydra configs are not at {CONF_DIR}: the dotloc-* programs read "
+            "conf/ from the checkout dotloc is installed from. Install a clone in editable mode "
+            "(git clone ...; cd dotloc; pip install -e .), or run python src/<name>.py in it.",
+            file=sys.stderr,
+        )
+        sys.exit(2)
+    return CONF_DIR
+
+
+def hydra_entry(config_name: str) -> Callable[[Callable[[DictConfig], T]], Callable[[], T | None]]:
+    """Turn ``task_function(cfg)`` into a program's ``main()`` on ``conf/<config_name>.yaml``.
+
+    ``main()`` registers dotloc's OmegaConf resolvers, finds :func:`config_dir` and runs
+    ``hydra.main`` with the command line. Hydra names the job after the module of
+    ``task_function`` (``dotloc.entry_points.eval`` -> ``eval``: its log is ``eval.log``).
+    """
+
+    def decorate(task_function: Callable[[DictConfig], T]) -> Callable[[], T | None]:
+        @functools.wraps(task_function)
+        def main() -> T | None:
+            register_resolvers()
+            run = hydra.main(
+                version_base="1.3", config_path=str(config_dir()), config_name=config_name
+            )
+            return run(task_function)()
+
+        return main
+
+    return decorate
 
 
 def run_task(task: Callable[[], T]) -> T:

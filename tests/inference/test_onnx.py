@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import os
 import subprocess
 import sys
@@ -16,6 +15,7 @@ from omegaconf import OmegaConf
 
 from dotloc.errors import CheckpointError, ConfigError, DataError
 from dotloc.inference import OnnxDotModel, export_onnx, predict_points, read_metadata
+from dotloc.inference.export_task import run_export
 from dotloc.inference.onnx_export import training_size
 from tests.conftest import sorted_xy
 
@@ -123,14 +123,6 @@ def test_training_size_is_read_from_hparams() -> None:
     assert training_size({}) is None
 
 
-def _export_cli():
-    spec = importlib.util.spec_from_file_location("dotloc_export_cli", ROOT / "src" / "export.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up there
-    spec.loader.exec_module(module)
-    return module
-
-
 def _export_config():
     from hydra import compose, initialize_config_dir
 
@@ -139,13 +131,11 @@ def _export_config():
 
 
 def test_cli_needs_a_checkpoint() -> None:
-    cli = _export_cli()
     with pytest.raises(ConfigError, match="ckpt is required"):
-        cli.run(_export_config())
+        run_export(_export_config())
 
 
 def test_cli_out_and_size_overrides(tmp_path: Path, tiny_checkpoint: Path) -> None:
-    cli = _export_cli()
     cfg = OmegaConf.merge(
         _export_config(),
         {
@@ -156,7 +146,7 @@ def test_cli_out_and_size_overrides(tmp_path: Path, tiny_checkpoint: Path) -> No
             "check": False,
         },
     )
-    written = cli.run(cfg)
+    written = run_export(cfg)
     assert written == tmp_path / "a" / "m.onnx"
     assert OnnxDotModel(written).input_hw == (64, 96)
 

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import copy
 import functools
-import importlib.util
 import os
 import subprocess
 import sys
@@ -31,6 +30,8 @@ from omegaconf import OmegaConf
 import dotloc
 from dotloc.checkpoint import load_model, read_checkpoint, save_model_checkpoint
 from dotloc.errors import CheckpointError, ConfigError
+from dotloc.inference.convert_task import run_convert
+from dotloc.inference.export_task import run_export
 from dotloc.models import official
 from dotloc.models.factory import model_from_config
 from dotloc.models.official import convert_official_checkpoint, load_official_checkpoint
@@ -343,14 +344,6 @@ def test_trust_true_is_the_only_way_to_unrestricted_unpickling(tmp_path) -> None
 # -- the scripts: src/convert.py and src/export.py ----------------------------------------
 
 
-def _script(name: str):
-    spec = importlib.util.spec_from_file_location(f"dotloc_{name}_cli", ROOT / "src" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
-
-
 def _compose(name: str, overrides: list[str]):
     from hydra import compose, initialize_config_dir
 
@@ -378,13 +371,12 @@ def _run(script: str, *args: str, cwd: Path) -> subprocess.CompletedProcess:
 )
 def test_convert_refuses_bad_options_before_reading(tmp_path, overrides, message) -> None:
     (tmp_path / "a.ckpt").write_bytes(b"x")
-    cli = _script("convert")
     cfg = _compose("convert", overrides)
     cwd = os.getcwd()
     os.chdir(tmp_path)
     try:
         with pytest.raises((ConfigError, CheckpointError), match=message):
-            cli.run(cfg)
+            run_convert(cfg)
     finally:
         os.chdir(cwd)
 
@@ -411,13 +403,12 @@ def test_convert_script_refuses_a_malicious_pickle_with_status_2(tmp_path) -> No
 def test_export_user_errors_are_dotloc_errors(tiny_ckpt, tmp_path, overrides, message) -> None:
     (tmp_path / "sub").mkdir()
     (tmp_path / "tiny.ckpt").write_bytes(tiny_ckpt.read_bytes())
-    cli = _script("export")
     cfg = _compose("export", overrides)
     cwd = os.getcwd()
     os.chdir(tmp_path)
     try:
         with pytest.raises((ConfigError, CheckpointError), match=message):
-            cli.run(cfg)
+            run_export(cfg)
     finally:
         os.chdir(cwd)
 

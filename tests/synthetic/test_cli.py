@@ -1,15 +1,12 @@
-"""`python src/make_synthetic.py`: generation, preview and errors."""
+"""`python src/make_synthetic.py` (dotloc.entry_points.make_synthetic): generation, preview, errors."""
 
 from __future__ import annotations
-
-import importlib.util
-from pathlib import Path
 
 import cv2
 
 from dotloc.data.synthetic import SyntheticConfig, is_current
+from dotloc.entry_points import make_synthetic
 
-SCRIPT = Path(__file__).resolve().parents[2] / "src" / "make_synthetic.py"
 ARGS = [
     "--n-train-sequences",
     "1",
@@ -26,15 +23,8 @@ ARGS = [
 ]
 
 
-def _cli():
-    spec = importlib.util.spec_from_file_location("make_synthetic", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_cli_generates_a_current_set(tmp_path, capsys):
-    assert _cli().main(["--root", str(tmp_path / "set"), "--workers", "1", "--quiet", *ARGS]) == 0
+    assert make_synthetic.main(["--root", str(tmp_path / "set"), "--workers", "1", "--quiet", *ARGS]) == 0
     config = SyntheticConfig(
         n_train_sequences=1,
         n_val_sequences=1,
@@ -48,12 +38,12 @@ def test_cli_generates_a_current_set(tmp_path, capsys):
 
 
 def test_cli_reports_a_bad_option_and_fails(tmp_path, capsys):
-    assert _cli().main(["--root", str(tmp_path / "set"), "--preset", "huge"]) == 1
+    assert make_synthetic.main(["--root", str(tmp_path / "set"), "--preset", "huge"]) == 1
     assert "'preset'" in capsys.readouterr().err
 
 
 def test_cli_writes_a_preview_sheet(tmp_path):
     out = tmp_path / "docs" / "samples.png"
-    assert _cli().main(["--preview", str(out), *ARGS]) == 0
+    assert make_synthetic.main(["--preview", str(out), *ARGS]) == 0
     sheet = cv2.imread(str(out))
     assert sheet.shape[1] == 3 * 512 and sheet.shape[0] > 288

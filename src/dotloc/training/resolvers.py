@@ -20,6 +20,3 @@ def register_resolvers() -> None:
     if not OmegaConf.has_resolver("dotloc.first"):
         OmegaConf.register_new_resolver("dotloc.first", _first)
 
-
-register = register_resolvers  # the old name
-register_resolvers()  # still on import until every importer calls it explicitly

@@ -1,0 +1,73 @@
+"""``dotloc-export`` / ``src/export.py``'s task: a checkpoint to an ONNX file (conf/export.yaml).
+
+:func:`run_export` checks the options, loads the checkpoint and exports it with
+:func:`~dotloc.inference.onnx_export.export_onnx` (dynamic batch, checked against PyTorch).
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+
+from dotloc.checkpoint import load_model
+from dotloc.errors import ConfigError
+from dotloc.inference.onnx_export import DEFAULT_SIZE, export_onnx, training_size
+
+log = logging.getLogger("dotloc.export")
+
+
+def _size(cfg: DictConfig, key: str) -> int | None:
+    value = cfg.get(key)
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ConfigError(f"{key} must be a positive integer (pixels) or null; got {value!r}.")
+    return value
+
+
+def _flag(cfg: DictConfig, key: str) -> bool:
+    value = cfg.get(key)
+    if not isinstance(value, bool):
+        raise ConfigError(f"{key} must be true or false; got {value!r}.")
+    return value
+
+
+def run_export(cfg: DictConfig) -> Path:
+    """Check the options and export the checkpoint ``cfg.ckpt``; returns the path written."""
+    if OmegaConf.is_missing(cfg, "ckpt") or cfg.get("ckpt") in (None, ""):
+        raise ConfigError("ckpt is required: python src/export.py ckpt=path/to/model.ckpt")
+    opset = cfg.get("opset")
+    if isinstance(opset, bool) or not isinstance(opset, int) or opset < 1:
+        raise ConfigError(f"opset must be a positive integer (17 works); got {opset!r}.")
+    sizes = {key: _size(cfg, key) for key in ("height", "width")}
+    flags = {key: _flag(cfg, key) for key in ("all_heads", "dynamic_hw", "check")}
+    ckpt = Path(str(cfg.ckpt)).expanduser()
+    out = Path(str(cfg.out)).expanduser() if cfg.get("out") else ckpt.with_suffix(".onnx")
+    if out.is_dir():
+        raise ConfigError(f"out={out} is a folder; give the .onnx file to write, e.g. {out / 'model.onnx'}.")
+    if out.resolve() == ckpt.resolve():
+        raise ConfigError(f"out={out} would overwrite the checkpoint; give a .onnx file name.")
+    model, hparams = load_model(ckpt)
+    height, width = training_size(hparams) or DEFAULT_SIZE
+    report = export_onnx(
+        model,
+        out,
+        height=sizes["height"] or height,
+        width=sizes["width"] or width,
+        opset=opset,
+        **flags,
+    )
+    checked = (
+        "" if report.max_abs_diff is None else f", max |onnx - torch| = {report.max_abs_diff:.2e}"
+    )
+    log.info(
+        "wrote %s: input (batch, 3, %d, %d), outputs %s%s",
+        report.path,
+        report.height,
+        report.width,
+        ", ".join(report.outputs),
+        checked,
+    )
+    return report.path
