@@ -2,16 +2,16 @@
 # input: an image, a folder of images (searched recursively), a glob ('frames/*.jpg', quoted)
 # or a video (.mp4 .mov .avi .mkv). Points are in original image pixels whatever the size.
 defaults:
+  - inference: default  # ckpt, baseline, strategy, tiles, threshold ... (shared with eval)
   - _self_
   - paths: default
   - hydra: default
 
 task_name: predict
 
-# The detector: exactly one of
-ckpt: null              # a dotloc checkpoint (from training or src/convert.py)
+# The detector: exactly one of ckpt=, baseline=blob (conf/inference/default.yaml, with the
+# strategy and point-extraction options) and
 onnx: null              # an .onnx file from src/export.py (run by onnxruntime)
-baseline: null          # blob: the training-free difference-of-Gaussians baseline
 blob:                   # options of baseline=blob (dotloc.baselines.BlobDetector)
   sigma: 2.0            # blob scale in pixels (about a head's radius)
   threshold: 0.02       # minimum DoG response (grey levels / 255)
@@ -21,20 +21,7 @@ input: ???
 out: null               # output folder; null: this run's Hydra directory (logs/predict/runs/...)
 overwrite: false        # out= holding an earlier run's outputs: refused; true: replace them
 
-# Inference strategy (the rows of the paper's Table 3)
-strategy: full          # full (the whole frame through the model's stem) or sliding_window
-tiles: [4, 4]           # sliding_window grid (columns, rows): 4x4 for 4K, 2x2 for Full HD
-overlap: 0              # sliding_window overlap: pixels (>= 1) or a fraction of a tile (< 1)
-threshold: null         # peak score in (0, 1); null: the checkpoint's threshold, else 0.2
-kernel: null            # peak max-pool window; null: the checkpoint's, else 3
-offset: null            # 0 or "center"; null: the checkpoint's, else 0
-refine: null            # null, quadratic or softargmax; null: the checkpoint's, else none
-input_size: null        # [width, height] every model input is resized to; null: as is
-batch_size: 4           # model inputs (images, frames or tiles) per forward pass
 workers: 2              # threads decoding images ahead of the model (0: none)
-device: auto            # auto (cuda if available, else cpu), cpu, cuda, cuda:1
-half: null              # fp16 autocast; null: on for a checkpoint on CUDA
-progress: true          # tqdm progress bar (stderr) over images or video frames
 skip_unreadable: false  # skip (and list) unreadable images instead of stopping
 max_pixels: null        # refuse images declaring more pixels (decompression bombs); null:
                         # $DOTLOC_MAX_IMAGE_PIXELS, else 100000000 (12 4K frames)

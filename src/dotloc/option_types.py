@@ -18,6 +18,7 @@ import math
 import re
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
+from numbers import Integral
 from typing import Any
 
 from omegaconf import DictConfig, ListConfig, OmegaConf
@@ -125,6 +126,50 @@ def mapping_of(item: Spec, example: str) -> Spec:
         return isinstance(v, Mapping) and all(item.accepts(x) for x in v.values())
 
     return Spec(accepts, f"a mapping of {plural}", example)
+
+
+# ---- pairs: sizes and tile grids (every command parses them here) ---------------------
+
+
+def size_pair(value: Any, option: str) -> tuple[int, int] | None:
+    """``[width, height]`` in pixels as two ints >= 1; None stays None.
+
+    Raises:
+        ConfigError: not two whole numbers, or one below 1, naming ``option``.
+    """
+    if value is None:
+        return None
+    try:
+        width, height = (int(v) for v in value)
+    except (TypeError, ValueError):
+        raise ConfigError(
+            f"{option}={_show(value)}: give [width, height] in pixels, e.g. {option}=[640,384]."
+        ) from None
+    if width < 1 or height < 1:
+        raise ConfigError(f"{option}={_show(value)}: width and height must be >= 1 pixel.")
+    return width, height
+
+
+def tile_counts(value: Any, option: str = "tiles") -> tuple[int, int]:
+    """A sliding-window grid as (columns, rows): one int n means n x n.
+
+    Raises:
+        ConfigError: not an int or a pair of ints, or a count below 1, naming ``option``.
+    """
+    whole = lambda v: isinstance(v, Integral) and not isinstance(v, bool)
+    if whole(value):
+        counts = (int(value), int(value))
+    else:
+        items = list(value) if isinstance(value, Iterable) and not isinstance(value, str) else []
+        if len(items) != 2 or not all(whole(v) for v in items):
+            raise ConfigError(
+                f"{option}={_show(value)}: give [columns, rows] or one int n for n x n, "
+                f"e.g. {option}=[4,4]."
+            )
+        counts = (int(items[0]), int(items[1]))
+    if min(counts) < 1:
+        raise ConfigError(f"{option}={_show(value)}: the tiles must be >= 1 in each direction.")
+    return counts
 
 
 # ---- the options ------------------------------------------------------------------------

@@ -14,7 +14,7 @@ import torch
 from dotloc.errors import CheckpointError, ConfigError, DataError
 from dotloc.evaluation.prediction_files import read_prediction_file
 from dotloc.inference.detectors import ModelDetector, build_detector
-from dotloc.inference.runner import predict_images
+from dotloc.inference.predict_files import predict_images
 from tests.conftest import PeakModel, dot_image, expected_points, sorted_xy
 
 from .helpers import write_rgb

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import inspect
 import json
 import math
 
@@ -11,12 +12,13 @@ import numpy as np
 import pytest
 
 from dotloc.errors import DataError
-from dotloc.inference.predict_task import run_predict
-from dotloc.inference.runner import predict_video
+from dotloc.inference.predict_files import predict_video
+from dotloc.inference.predict_task import COUNTER_NUMBERS, run_predict, video_options
 from dotloc.video.camera import PinholeCamera
 from dotloc.video.geo import enu_to_latlon
 from dotloc.video.outputs import read_points_csv
 from dotloc.video.tracking import Tracker
+from dotloc.video.video_counter import VideoCounter
 
 from .configs import predict_config
 from .helpers import OracleDetector, truth_counts
@@ -222,3 +224,15 @@ def test_an_undecodable_video_is_a_data_error(tmp_path) -> None:
     bad.write_bytes(b"\x00" * 100)
     with pytest.raises(DataError, match="broken.mp4"):
         predict_video(OracleDetector(None), bad, tmp_path / "o", progress=False)
+
+
+def test_the_video_defaults_are_video_counters_and_the_config_shows_them() -> None:
+    """paper_radius, minimap_size ... are defaults of VideoCounter only: predict_video and the
+    task pass what the config gives, and conf/predict.yaml writes down the same values."""
+    defaults = inspect.signature(VideoCounter).parameters
+    video = predict_config("input=x").video
+    for name in COUNTER_NUMBERS:
+        assert video[name] == defaults[name].default, name
+        assert name not in inspect.signature(predict_video).parameters
+    built = video_options({"counter": "paper", "paper_radius": 12})["options"]
+    assert built["paper_radius"] == 12.0 and "minimap_size" not in built

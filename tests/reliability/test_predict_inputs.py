@@ -25,8 +25,8 @@ from dotloc.checkpoint import save_model_checkpoint
 from dotloc.errors import ConfigError, DataError, DiskFullError
 from dotloc.evaluation.prediction_files import read_prediction_file
 from dotloc.inference.detectors import ModelDetector, build_detector
+from dotloc.inference.predict_files import predict_images
 from dotloc.inference.predict_task import run_predict
-from dotloc.inference.runner import predict_images
 from tests.conftest import NORMALIZATION, PeakModel
 from tests.predict_cli.configs import predict_config
 from tests.predict_cli.helpers import write_rgb

@@ -179,7 +179,7 @@ def test_time_in_milliseconds_without_a_unit_is_refused_against_the_video(tmp_pa
 def test_predict_video_passes_the_video_duration(tmp_path) -> None:
     import cv2
 
-    from dotloc.inference.runner import predict_video
+    from dotloc.inference.predict_files import predict_video
 
     video = tmp_path / "clip.mp4"
     writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"mp4v"), 10.0, (64, 36))

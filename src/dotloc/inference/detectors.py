@@ -30,6 +30,8 @@ from dotloc.inference.options import (
     refuse_extraction_options,
     resolve_device,
 )
+from dotloc.inference.predict_points import predict_points
+from dotloc.option_types import size_pair, tile_counts
 
 DEFAULT_THRESHOLD = 0.2
 BASELINES = ("blob",)
@@ -79,8 +81,6 @@ class ModelDetector:
 
     def __call__(self, images: Sequence[np.ndarray]) -> list[np.ndarray]:
         """Points of each frame, in its own pixels (see :func:`predict_points`)."""
-        from dotloc.inference.predict_points import predict_points
-
         if not len(images):
             return []
         return predict_points(self.model, list(images), **self.options)
@@ -95,18 +95,6 @@ class PerImageDetector:
     def __call__(self, images: Sequence[np.ndarray]) -> list[np.ndarray]:
         """``fn`` applied to each frame, as float32 (N, 3) arrays."""
         return [np.asarray(self.fn(image), dtype=np.float32).reshape(-1, 3) for image in images]
-
-
-def _as_pair(value: Any, name: str) -> tuple[int, int] | int | None:
-    if value is None or isinstance(value, int):
-        return value
-    try:
-        pair = tuple(int(v) for v in value)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{name} must be a pair of ints like [4, 4]; got {value!r}.") from None
-    if len(pair) != 2:
-        raise ConfigError(f"{name} must be a pair of ints like [4, 4]; got {value!r}.")
-    return pair
 
 
 def build_detector(
@@ -142,10 +130,8 @@ def build_detector(
             "Give exactly one of ckpt=PATH (a dotloc checkpoint), onnx=PATH (an exported .onnx "
             f"file) or baseline=blob (training-free); got {', '.join(given) or 'none'}."
         )
-    tiles = _as_pair(tiles, "tiles")
-    input_size = _as_pair(input_size, "input_size")
-    if isinstance(input_size, int):
-        raise ConfigError(f"input_size must be [width, height]; got {input_size!r}.")
+    tiles = None if tiles is None else tile_counts(tiles)
+    input_size = size_pair(input_size, "input_size")
     if not isinstance(batch_size, int) or isinstance(batch_size, bool) or batch_size < 1:
         raise ConfigError(f"batch_size must be a positive int; got {batch_size!r}.")
     chosen = {"threshold": threshold, "kernel": kernel, "offset": offset, "refine": refine}
@@ -160,7 +146,7 @@ def build_detector(
     resolved = resolve_device(device)
     hparams: dict[str, Any] = {}
     if ckpt:
-        from dotloc.checkpoint import load_model
+        from dotloc.checkpoint import load_model  # the encoders (timm, smp): only for ckpt=
 
         model, hparams = load_model(Path(ckpt).expanduser())
         model = model.to(resolved).eval()
@@ -204,9 +190,9 @@ def build_detector(
 
 
 def _onnx_model(path: Path, device: torch.device) -> Any:
-    import onnxruntime as ort
+    import onnxruntime as ort  # optional dependency (dotloc[onnx]): only for onnx=
 
-    from dotloc.inference.onnx_runtime import OnnxDotModel
+    from dotloc.inference.onnx_runtime import OnnxDotModel  # needs onnxruntime too
 
     providers = ["CPUExecutionProvider"]
     if device.type == "cuda" and "CUDAExecutionProvider" in ort.get_available_providers():
@@ -217,7 +203,7 @@ def _onnx_model(path: Path, device: torch.device) -> Any:
 def _blob_detector(
     baseline: str, options: Mapping[str, Any], strategy: str
 ) -> tuple[Detector, dict[str, Any]]:
-    from dotloc.baselines.blob import BlobDetector
+    from dotloc.baselines.blob import BlobDetector  # pulls in dotloc.evaluation: only for baseline=
 
     if baseline not in BASELINES:
         raise ConfigError(f"baseline={baseline!r} is not known; choose one of {BASELINES}.")

@@ -18,6 +18,7 @@ import numpy as np
 import torch
 
 from dotloc.errors import CheckpointError, DataError
+from dotloc.inference.predict_points import predict_points
 
 REQUIRED_KEYS = ("dotloc.factor", "dotloc.readout", "dotloc.mean", "dotloc.std")
 
@@ -113,6 +114,4 @@ class OnnxDotModel:
 
     def predict_points(self, images: Any, **options: Any) -> list[np.ndarray]:
         """:func:`dotloc.inference.predict_points` with this model."""
-        from dotloc.inference.predict_points import predict_points
-
         return predict_points(self, images, **options)

@@ -9,6 +9,7 @@ from typing import Any
 import torch
 
 from dotloc.errors import ConfigError
+from dotloc.point_extraction import REFINES
 
 
 def resolve_device(device: str | torch.device = "auto") -> torch.device:
@@ -76,8 +77,6 @@ def extraction_options(
 
 def _checked(name: str, value: Any, where: str) -> Any:
     """``value`` of extraction option ``name`` in its canonical type, or a ConfigError."""
-    from dotloc.point_extraction import REFINES
-
     number = isinstance(value, (int, float)) and not isinstance(value, bool)
     if name == "threshold":
         if not (number and 0 < value < 1):

@@ -29,7 +29,8 @@ import torch
 import torch.nn.functional as F
 
 from dotloc.errors import ConfigError, DataError
-from dotloc.inference.sliding_window import Tile, as_tile_counts, tile_grid, whole_frame
+from dotloc.inference.sliding_window import Tile, tile_grid, whole_frame
+from dotloc.option_types import size_pair, tile_counts
 from dotloc.point_extraction import extract_points
 
 STRATEGIES = ("full", "sliding_window")
@@ -104,12 +105,7 @@ def _check_options(
         )
     if not isinstance(batch_size, int) or batch_size < 1:
         raise ConfigError(f"batch_size must be a positive int; got {batch_size!r}.")
-    if input_size is None:
-        return None
-    size = tuple(int(v) for v in input_size)
-    if len(size) != 2 or min(size) < 1:
-        raise ConfigError(f"input_size must be (width, height) in pixels; got {input_size!r}.")
-    return size  # type: ignore[return-value]
+    return size_pair(input_size, "input_size")
 
 
 def _autocast(
@@ -173,7 +169,7 @@ def predict_points(
     """
     size = _check_options(strategy, input_size, batch_size)
     if strategy == "sliding_window":
-        as_tile_counts(tiles)
+        tile_counts(tiles)
     device = model_device(model)
     readout = readout or getattr(model, "readout", "sigmoid")
     factor = getattr(model, "factor", 1)

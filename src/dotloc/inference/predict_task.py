@@ -1,9 +1,9 @@
-"""``src/predict.py``'s task: from its config (``conf/predict.yaml``) to files and a summary.
+"""``dotloc-predict`` / ``src/predict.py``'s task: from ``conf/predict.yaml`` to files and a summary.
 
 :func:`run_predict` resolves the input (an image, a folder, a glob or a video), builds the
-detector (a checkpoint, an ONNX file or the blob baseline), runs
-:func:`~dotloc.inference.runner.predict_images` or
-:func:`~dotloc.inference.runner.predict_video`, writes ``summary.json`` into the output folder
+detector (a checkpoint, an ONNX file or the blob baseline), runs the library API
+:func:`~dotloc.inference.predict_files.predict_images` or
+:func:`~dotloc.inference.predict_files.predict_video`, writes ``summary.json`` into the output folder
 and returns the summary. Bad input or options raise :class:`~dotloc.errors.DotlocError`
 subclasses naming the path or option, which the script turns into a message and exit status 2.
 """
@@ -23,11 +23,14 @@ from omegaconf.errors import OmegaConfBaseException
 from dotloc.data.images import max_pixels_limit
 from dotloc.errors import ConfigError
 from dotloc.inference.detectors import Detector, build_detector
-from dotloc.inference.runner import predict_images, predict_video
+from dotloc.inference.predict_files import predict_images, predict_video
 from dotloc.inference.sources import InputSource, is_predict_output, resolve_input
 from dotloc.inference.writing import write_text, writing
 
 log = logging.getLogger("dotloc.predict")
+
+#: The numbers of the config's ``video`` node that go to VideoCounter as they are.
+COUNTER_NUMBERS = ("paper_radius", "target_height_m", "minimap_size", "heatmap_cell_m", "heatmap_sigma_m")
 
 
 def _plain(node: Any) -> Any:
@@ -92,11 +95,13 @@ def prepare_output_dir(out: Path, overwrite: bool = False) -> Path:
 def video_options(video: Mapping[str, Any]) -> dict[str, Any]:
     """``{"options": keyword arguments of predict_video, "notes": [...]}`` from ``video``.
 
-    ``video`` is the config's ``video`` node as a mapping. Builds the :class:`~dotloc.video.tracking.Tracker`, and, when there is a pose source (a
+    ``video`` is the config's ``video`` node as a mapping. Builds the
+    :class:`~dotloc.video.tracking.Tracker`, and, when there is a pose source (a
     ``telemetry`` file or ``pose.altitude_m``), the camera (``camera_from_config``), the
     :class:`~dotloc.video.telemetry.Telemetry` or the fixed
     :class:`~dotloc.video.ground_mapping.CameraPose`.
     """
+    # dotloc.video (scipy) is only loaded for a video
     from dotloc.video.camera import camera_from_config
     from dotloc.video.ground_mapping import CameraPose
     from dotloc.video.telemetry import read_telemetry
@@ -146,17 +151,14 @@ def video_options(video: Mapping[str, Any]) -> dict[str, Any]:
         "max_frames": video.get("max_frames"),
         "write_video": bool(video.get("write_video", True)),
         "tracker": tracker,
-        "paper_radius": float(video.get("paper_radius", 20.0)),
         "camera": camera,
         "telemetry": telemetry,
         "pose": pose,
         "fps": video.get("fps"),
-        "target_height_m": float(video.get("target_height_m", 0.0)),
-        "minimap_size": float(video.get("minimap_size", 0.3)),
-        "heatmap_cell_m": float(video.get("heatmap_cell_m", 1.0)),
-        "heatmap_sigma_m": float(video.get("heatmap_sigma_m", 2.0)),
         "loc_txt": bool(video.get("loc_txt", False)),
     }
+    # VideoCounter's own defaults where the config leaves a value out (or null)
+    options.update({k: float(video[k]) for k in COUNTER_NUMBERS if video.get(k) is not None})
     return {"options": options, "notes": notes}
 
 

@@ -32,6 +32,7 @@ import cv2
 import numpy as np
 
 from dotloc.errors import DataError
+from dotloc.evaluation.prediction_files import write_prediction_file
 from dotloc.inference.writing import write_bytes, writing
 
 
@@ -88,8 +89,6 @@ class PredictionWriter:
         self, name: str, stem: str, points: np.ndarray, image: np.ndarray | None = None
     ) -> None:
         """Record one image's (N, 3) points; ``image`` (RGB uint8) is needed for its overlay."""
-        from dotloc.evaluation.prediction_files import write_prediction_file
-
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 3)
         if not np.isfinite(pts).all():
             raise DataError(f"Points of {name} hold NaN or inf; refusing to write them.")
@@ -118,7 +117,7 @@ class PredictionWriter:
         self.n_points += len(rows)
 
     def _write_overlay(self, stem: str, image: np.ndarray, points: np.ndarray) -> None:
-        from dotloc.reporting.plots import draw_points
+        from dotloc.reporting.plots import draw_points  # matplotlib: only for overlays
 
         path = self.out_dir / "overlays" / f"{stem}.jpg"
         path.parent.mkdir(parents=True, exist_ok=True)

@@ -32,6 +32,7 @@ from typing import NamedTuple
 import torch
 
 from dotloc.errors import ConfigError
+from dotloc.option_types import tile_counts
 
 INF = float("inf")
 
@@ -66,24 +67,8 @@ class Tile(NamedTuple):
         return (x >= self.core_x0) & (x < self.core_x1) & (y >= self.core_y0) & (y < self.core_y1)
 
 
-def as_tile_counts(tiles: int | Sequence[int]) -> tuple[int, int]:
-    """``tiles`` as (columns, rows): an int n means n x n; a pair is (columns, rows)."""
-    if isinstance(tiles, bool):
-        raise ConfigError(f"tiles must be an int or (columns, rows); got {tiles!r}.")
-    if isinstance(tiles, int):
-        counts = (tiles, tiles)
-    else:
-        counts = tuple(tiles)
-        if len(counts) != 2 or not all(
-            isinstance(c, int) and not isinstance(c, bool) for c in counts
-        ):
-            raise ConfigError(
-                f"tiles must be an int or a pair of ints (columns, rows), e.g. tiles=[4,4]; "
-                f"got {tiles!r}."
-            )
-    if min(counts) < 1:
-        raise ConfigError(f"tiles must be >= 1 in each direction; got {tiles!r}.")
-    return int(counts[0]), int(counts[1])
+#: The grid parser of every command (:func:`dotloc.option_types.tile_counts`), by its old name.
+as_tile_counts = tile_counts
 
 
 def overlap_pixels(overlap: float, core: int) -> int:
@@ -115,6 +100,11 @@ def _axis(
             f"(the model's factor); use fewer tiles."
         )
     bounds = [0] + [round(k * length / n / align) * align for k in range(1, n)] + [length]
+    if any(b1 - b0 < align for b0, b1 in pairwise(bounds)):
+        # rounding left a tile under ``align`` (78 px, 8 tiles, align 8: the last gets 6);
+        # share the whole aligned units instead, at least one per tile as length >= n * align
+        units = length // align
+        bounds = [0] + [round(k * units / n) * align for k in range(1, n)] + [length]
     if any(b1 - b0 < align for b0, b1 in pairwise(bounds)):
         raise ConfigError(
             f"{n} tiles over {length} pixels of {name} leave an empty tile; use fewer."
@@ -156,7 +146,7 @@ def tile_grid(
             a multiple of ``align``) past each of its inner seams.
         align: windows start on multiples of this (pass the model's factor f).
     """
-    nx, ny = as_tile_counts(tiles)
+    nx, ny = tile_counts(tiles)
     if align < 1:
         raise ConfigError(f"align must be >= 1; got {align}.")
     xs = _axis(int(width), nx, overlap, align, "width")

@@ -24,6 +24,7 @@ import numpy as np
 from dotloc.errors import DataError
 from dotloc.tracking.mot import TrackSet, read_gt_sequence
 from dotloc.video.camera_motion import IDENTITY, to_gray
+from dotloc.video.video_io import iter_frames, video_fps
 
 IMAGE_SUFFIXES = (".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff")
 VIDEO_SUFFIXES = (".mp4", ".mov", ".avi", ".mkv")
@@ -94,8 +95,6 @@ def mot_sequence(seq_dir: Path) -> Sequence:
 
 def open_sequences(path: str | Path) -> list[Sequence]:
     """The sequences of ``input`` (see the module docs)."""
-    from dotloc.video.video_io import iter_frames, video_fps
-
     path = Path(path).expanduser()
     if path.is_file():
         if path.suffix.lower() not in VIDEO_SUFFIXES:

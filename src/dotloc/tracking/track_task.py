@@ -11,11 +11,13 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from dotloc.errors import ConfigError, DataError
+from dotloc.tracking.evaluate import evaluate_tracks, write_report
 from dotloc.tracking.mot import TrackSet, write_tracker_file
 from dotloc.tracking.run import Sequence, open_sequences, track_sequence
 from dotloc.tracking.simulate import DetectionNoise, simulate_frame
 from dotloc.tracking.stitching import StitchOptions, flight_transforms, stitch_tracks
 from dotloc.tracking.trackers import build_tracker
+from dotloc.video.video_counter import VideoCounter
 
 log = logging.getLogger("dotloc")
 DETECTIONS = ("model", "simulated")
@@ -70,8 +72,6 @@ def _scale(cfg: DictConfig, seq: Sequence) -> float | None:
 
 
 def _counter(cfg: DictConfig, tracker: Any, fps: float) -> Any:
-    from dotloc.video.video_counter import VideoCounter
-
     video = _plain(cfg.get("video")) or {}
     return VideoCounter(
         counter="tracks",
@@ -159,8 +159,6 @@ def run_track(cfg: DictConfig | dict, detect_override: Any = None) -> dict[str, 
         log.info("%s: %d frames, %d people", seq.name, run.n_frames, tracks.n_ids)
     summary["n_people"] = int(sum(v["n_people"] for v in summary["sequences"].values()))
     if bool(cfg.get("evaluate", True)) and results and all(g is not None for _, g in results):
-        from dotloc.tracking.evaluate import evaluate_tracks, write_report
-
         eval_cfg = _plain(cfg.get("evaluation")) or {}
         report = evaluate_tracks(
             [g for _, g in results],

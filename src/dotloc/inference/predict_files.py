@@ -1,4 +1,7 @@
-"""Running a detector over images or a video and writing the results: what ``src/predict.py`` does.
+"""The library API of prediction over files: a detector over images or a video, outputs written.
+
+:mod:`dotloc.inference.predict_points` works on arrays; this module on files, and
+:mod:`dotloc.inference.predict_task` runs it from ``conf/predict.yaml`` (``dotloc-predict``).
 
 * :func:`predict_images`: images (a folder, a glob, a file or a list) are read ahead in
   threads, batched through the detector and written by
@@ -30,6 +33,7 @@ from typing import TYPE_CHECKING, Any
 
 import cv2
 import numpy as np
+from tqdm.auto import tqdm
 
 from dotloc.data.images import max_pixels_limit, read_image
 from dotloc.errors import ConfigError, DataError
@@ -39,10 +43,6 @@ from dotloc.inference.prefetch import background, threaded_map
 from dotloc.inference.sources import InputSource, common_root, output_stems, resolve_input
 
 if TYPE_CHECKING:
-    from dotloc.video.camera import PinholeCamera
-    from dotloc.video.ground_mapping import CameraPose
-    from dotloc.video.telemetry import Telemetry
-    from dotloc.video.tracking import Tracker
     from dotloc.video.video_counter import VideoResult
 
 log = logging.getLogger("dotloc.predict")
@@ -89,8 +89,6 @@ class VideoPrediction:
 
 
 def _progress(total: int | None, unit: str, desc: str, enabled: bool):
-    from tqdm.auto import tqdm
-
     return tqdm(total=total, unit=unit, desc=desc, disable=not enabled, leave=False)
 
 
@@ -260,25 +258,16 @@ def predict_video(
     path: str | Path,
     out_dir: str | Path,
     counter: str = "tracks",
-    line_y: float | None = None,
     every: int = 1,
     max_frames: int | None = None,
     batch_size: int = 4,
     write_video: bool = True,
-    tracker: Tracker | None = None,
-    paper_radius: float = 20.0,
-    camera: PinholeCamera | None = None,
-    telemetry: Telemetry | None = None,
-    pose: CameraPose | None = None,
     fps: float | None = None,
-    target_height_m: float = 0.0,
-    minimap_size: float = 0.3,
-    heatmap_cell_m: float = 1.0,
-    heatmap_sigma_m: float = 2.0,
     csv_points: bool = True,
     json_points: bool = True,
     loc_txt: bool = False,
     progress: bool = True,
+    **counter_options: Any,
 ) -> VideoPrediction:
     """Detect, count and map people in a video file; write the outputs into ``out_dir``.
 
@@ -289,21 +278,21 @@ def predict_video(
             unique tracks crossing the line per direction), ``"paper"`` (the paper's
             tracking-free nearest-neighbour rule within ``paper_radius`` pixels) or ``"none"``
             (detections only).
-        line_y: the threshold line's pixel row; ``None``: the frame centre.
         every: process every n-th frame; ``max_frames``: stop after this many processed.
         batch_size: frames per detector call.
         write_video: write ``annotated.mp4`` (red dots, the line, tracks, the running count
             and, when mapped, the mini-map).
-        camera, telemetry, pose: a :class:`~dotloc.video.camera.PinholeCamera` with a
-            :class:`~dotloc.video.telemetry.Telemetry` (interpolated to each frame) or a fixed
-            :class:`~dotloc.video.ground_mapping.CameraPose` map people to the ground.
         fps: the video's frame rate; ``None`` reads it from the file (30 if it does not say).
-        target_height_m, minimap_size, heatmap_cell_m, heatmap_sigma_m: passed to
-            :class:`~dotloc.video.video_counter.VideoCounter`.
         csv_points, json_points, loc_txt: the per-frame point files of ``counter="none"``.
         progress: a progress bar over frames on the terminal.
+        counter_options: keyword arguments of
+            :class:`~dotloc.video.video_counter.VideoCounter`, its defaults where left out:
+            ``tracker``, ``line_y`` (the line's pixel row; ``None``: the frame centre),
+            ``paper_radius``, ``camera`` with ``telemetry`` (interpolated to each frame) or a
+            fixed ``pose`` (to map people to the ground), ``target_height_m``,
+            ``minimap_size``, ``heatmap_cell_m``, ``heatmap_sigma_m``.
     """
-    from dotloc.video.video_io import iter_frames, video_fps
+    from dotloc.video.video_io import iter_frames, video_fps  # dotloc.video (scipy): videos only
 
     if counter not in COUNTERS:
         raise ConfigError(f"video.counter={counter!r} is not known; choose one of {COUNTERS}.")
@@ -353,24 +342,15 @@ def predict_video(
             result, counts, line = None, None, None
             notes.append("counter=none: people are detected, not counted or mapped")
         else:
-            from dotloc.video.video_counter import VideoCounter
+            from dotloc.video.video_counter import VideoCounter  # as above: videos only
 
             video_counter = VideoCounter(
                 counter=counter,
-                tracker=tracker,
-                line_y=line_y,
-                paper_radius=paper_radius,
-                camera=camera,
-                telemetry=telemetry,
-                pose=pose,
                 fps=fps,
                 frame_step=every,
-                target_height_m=target_height_m,
                 render=write_video,
-                minimap_size=minimap_size,
-                heatmap_cell_m=heatmap_cell_m,
-                heatmap_sigma_m=heatmap_sigma_m,
                 duration_s=(_frame_count(path) / fps) or None,  # checks telemetry time units
+                **counter_options,
             )
 
             def pairs() -> Iterator[tuple[np.ndarray, np.ndarray]]:
@@ -383,7 +363,8 @@ def predict_video(
             counts, line = dict(result.counts), video_counter.line_y
             outputs = dict(result.outputs)
             notes.extend(result.notes)
-            if camera is None or (telemetry is None and pose is None):
+            no_pose = counter_options.get("telemetry") is None and counter_options.get("pose") is None
+            if counter_options.get("camera") is None or no_pose:
                 notes.append(
                     "no camera pose (video.telemetry or video.pose.altitude_m): people were "
                     "counted but not mapped to the ground"
@@ -421,6 +402,7 @@ def _detect_only(
     frame_counts: dict[int, int],
     bar: Any,
 ) -> dict[str, Path]:
+    # dotloc.video (scipy) is only loaded for a video
     from dotloc.video.rendering import annotate_frame
     from dotloc.video.video_io import VideoWriter
 
