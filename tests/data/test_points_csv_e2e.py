@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from dotloc.data.labels import read_points
-from tests.training.conftest import TINY_SYNTHETIC, run_script, tiny_overrides
+from tests.conftest import make_tiny_data, run_script, tiny_overrides
 
 SIZE = ["data.image_size=[512,288]", "data.mask_size=[128,72]"]
 SEED = 4  # a tiny set whose test sequence holds people (seed 3's holds none)
@@ -22,14 +22,8 @@ SEED = 4  # a tiny set whose test sequence holds people (seed 3's holds none)
 def folder(tmp_path_factory) -> tuple[Path, dict[str, np.ndarray]]:
     """``images/<seq>/<seq>_<i>.jpg`` + ``points.csv`` with a split column, from the tiny
     synthetic set; returns the root and the test split's GT by stem."""
-    from dotloc.data.synthetic import ensure_synthetic
-
     base = tmp_path_factory.mktemp("points_csv")
-    synthetic = Path(
-        ensure_synthetic(
-            base / "synthetic", {"preset": "small", **TINY_SYNTHETIC, "seed": SEED}, workers=1, progress=False
-        )
-    )
+    synthetic = make_tiny_data(base, {"seed": SEED}) / "synthetic"
     root = base / "folder"
     rows, test_gt = [["image", "x", "y", "split"]], {}
     for split in ("train", "val", "test"):
