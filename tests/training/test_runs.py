@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from dotloc.evaluation.scores import summary_keys
 from dotloc.training.pipeline import train
 from tests.data.trees import write_dronecrowd, write_upcount
 
@@ -19,6 +20,7 @@ def check_run_dir(run_dir: Path) -> dict:
     """The records every run writes; returns metrics.json."""
     record = json.loads((run_dir / "run.json").read_text())
     assert record["status"] == "finished", record
+    assert set(record["test"]) == set(summary_keys())  # the registry's summary of the test
     metrics = json.loads((run_dir / "metrics.json").read_text())
     assert METRIC_KEYS <= set(metrics)
     assert set(metrics["ap"]) == {str(t) for t in range(1, 26)}

@@ -106,9 +106,12 @@ def test_run_browser_filters_sorts_and_tables(tmp_path) -> None:
     assert [r.path.name for r in filter_runs(runs, ["loss=mse"])] == ["c"]
     assert [r.path.name for r in filter_runs(runs, ["pd=true"])] == ["a", "b"] or sorted(
         r.path.name for r in filter_runs(runs, ["pd=true"])) == ["a", "b"]
-    header, rows = ablation_table(runs)
+    header, rows = ablation_table(runs, metrics=("test_lmap", "ap@10"))
     assert header == ["Encoder", "Loss", "PD", "synthetic L-mAP", "synthetic L-AP@10"]
     assert rows == [["resnet18", "MSE", "no", 40.0, 45.0], ["resnet18", "PDL", "yes", 62.0, 67.0]]
+    header, rows = ablation_table(runs)  # the registry's reported metrics
+    assert header[3:] == [f"synthetic {m}" for m in ("L-mAP", "L-AP@5", "L-AP@10", "F1@5", "MAE")]
+    assert rows[0] == ["resnet18", "MSE", "no", 40.0, None, 45.0, None, None]
 
 
 def test_run_checkpoint_prefers_best_then_last(tmp_path) -> None:

@@ -8,6 +8,10 @@ Core records and functions (numpy):
 - :func:`frame_count_errors` / :func:`count_errors` -> :class:`CountErrors` (MAE, RMSE, nMAE);
 - prediction files ``<stem>_loc.txt``: :func:`read_prediction_file`, :func:`write_prediction_file`,
   :func:`load_frames`;
+- :func:`score` -> :class:`Scores` and the registry of named metrics (:func:`metric`,
+  :func:`registered`, :func:`summary_keys`, :func:`reported_keys`): every reported number
+  (:mod:`dotloc.evaluation.scores`); :func:`metrics_document`, the ``metrics.json`` format
+  (:mod:`dotloc.evaluation.metrics_file`);
 - :class:`LocalizationMetrics`, a torchmetrics Metric for training loops.
 """
 
@@ -35,6 +39,7 @@ from dotloc.evaluation.lap import (
     voc_ap,
 )
 from dotloc.evaluation.metric import LocalizationMetrics, LocalizationReport
+from dotloc.evaluation.metrics_file import metrics_document
 from dotloc.evaluation.prediction_files import (
     LoadReport,
     load_frames,
@@ -45,6 +50,17 @@ from dotloc.evaluation.prediction_files import (
     read_prediction_file,
     write_prediction_dir,
     write_prediction_file,
+)
+from dotloc.evaluation.scores import (
+    Metric,
+    Scores,
+    metric,
+    register,
+    registered,
+    reported_keys,
+    score,
+    summary_keys,
+    unregister,
 )
 from dotloc.evaluation.tables import lap_table
 from dotloc.evaluation.toolkit_gt import read_toolkit_anno
@@ -60,6 +76,8 @@ __all__ = [
     "LocalizationMetrics",
     "LocalizationReport",
     "MatchCounts",
+    "Metric",
+    "Scores",
     "SequenceSummary",
     "count_errors",
     "count_errors_by_sequence",
@@ -70,13 +88,21 @@ __all__ = [
     "load_frames",
     "match_counts",
     "match_counts_by_sequence",
+    "metric",
+    "metrics_document",
     "parse_frame_name",
     "prediction_path",
     "read_label_file",
     "read_label_tree",
     "read_prediction_file",
     "read_toolkit_anno",
+    "register",
+    "registered",
+    "reported_keys",
+    "score",
+    "summary_keys",
     "toolkit_relative_fractions",
+    "unregister",
     "voc_ap",
     "write_prediction_dir",
     "write_prediction_file",

@@ -4,14 +4,14 @@ Predictions and ground truth are kept as flat 1-D list states (``dist_reduce_fx=
 torchmetrics gathers them across ranks with its own reductions (1-D states also survive its
 empty-rank placeholder). Every update carries the dataset index of each sample; ``compute()``
 keeps the first copy per index, so the samples a ``DistributedSampler`` repeats to even out the
-ranks are counted once. The numbers are those of :func:`dotloc.evaluation.evaluate_lap` on the
-same frames.
+ranks are counted once. ``compute()`` scores the frames with
+:func:`dotloc.evaluation.scores.score`, as ``src/eval.py`` does, so the numbers and keys are
+those of every other evaluation of the same frames.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -20,25 +20,14 @@ from torchmetrics import Metric
 from torchmetrics.utilities.data import dim_zero_cat
 
 from dotloc.errors import ConfigError, DataError
-from dotloc.evaluation.counting import CountErrors, frame_count_errors
-from dotloc.evaluation.f1 import MatchCounts, frame_match_counts
 from dotloc.evaluation.frames import Frame
-from dotloc.evaluation.lap import DEFAULT_THRESHOLDS, MODES, LapResult, evaluate_lap
+from dotloc.evaluation.lap import DEFAULT_THRESHOLDS, MODES
+from dotloc.evaluation.scores import F1_RADIUS, Scores, score
 
-REPORTED_THRESHOLDS = (5, 10, 15, 20)
 _STATES = ("pred_values", "pred_counts", "gt_values", "gt_counts", "sequence", "frame", "index")
 
-
-@dataclass(frozen=True)
-class LocalizationReport:
-    """Everything :class:`LocalizationMetrics` computed: L-AP, F1 counts, counting errors."""
-
-    lap: LapResult
-    f1: MatchCounts
-    counts: CountErrors
-    n_images: int
-    n_gt: int
-    n_pred: int
+#: The old name of what :meth:`LocalizationMetrics.report` returns.
+LocalizationReport = Scores
 
 
 def _flat_long(values: Any, batch: int, name: str) -> torch.Tensor:
@@ -73,7 +62,7 @@ class LocalizationMetrics(Metric):
     tensors of sequence ids, frame ids and dataset indices. ``mode`` is the L-AP mode
     (``"toolkit"`` or ``"strict"``). ``compute()`` also returns AP at every threshold under
     ``"ap"`` unless ``per_threshold=False``; :meth:`ap_per_threshold` gives that dict alone and
-    :meth:`report` the full :class:`LocalizationReport`.
+    :meth:`report` the :class:`~dotloc.evaluation.scores.Scores` they were computed from.
     """
 
     full_state_update = False
@@ -84,7 +73,7 @@ class LocalizationMetrics(Metric):
         self,
         mode: str = "toolkit",
         thresholds: Sequence[float] = DEFAULT_THRESHOLDS,
-        f1_radius: float = 5.0,
+        f1_radius: float = F1_RADIUS,
         per_threshold: bool = True,
         **kwargs: Any,
     ) -> None:
@@ -99,7 +88,7 @@ class LocalizationMetrics(Metric):
         self.per_threshold = bool(per_threshold)
         for name in _STATES:
             self.add_state(name, default=[], dist_reduce_fx="cat")
-        self._report: LocalizationReport | None = None
+        self._report: Scores | None = None
 
     def update(
         self,
@@ -177,46 +166,17 @@ class LocalizationMetrics(Metric):
         return out
 
     def compute(self) -> dict[str, Any]:
-        """``lmap``, ``ap@5/10/15/20``, ``f1@5``, ``precision@5``, ``recall@5``, ``mae``, ``rmse``,
-        ``nmae``, ``n_images``, ``n_gt``, ``n_pred`` as Python floats (F1 keys named after
-        ``f1_radius``), and, with ``per_threshold=True``, ``ap``: {threshold: AP} at every
-        configured threshold (the one entry that is not a float; skip it when logging)."""
-        frames = self.frames()
-        wanted = tuple(dict.fromkeys([*self.thresholds, *REPORTED_THRESHOLDS]))
-        lap = evaluate_lap(frames, thresholds=wanted, mode=self.mode)
-        lmap = float(np.mean([lap.ap_at(t) for t in self.thresholds]))
-        f1 = frame_match_counts(frames, self.f1_radius)
-        counts = frame_count_errors(frames)
-        self._report = LocalizationReport(
-            lap=lap,
-            f1=f1,
-            counts=counts,
-            n_images=len(frames),
-            n_gt=lap.n_gt_total,
-            n_pred=lap.n_pred_total,
-        )
-        r = f"{self.f1_radius:g}"
-        out = {"lmap": lmap}
-        out.update({f"ap@{t}": float(lap.ap_at(t)) for t in REPORTED_THRESHOLDS})
-        out.update(
-            {
-                f"f1@{r}": float(f1.f1),
-                f"precision@{r}": float(f1.precision),
-                f"recall@{r}": float(f1.recall),
-                "mae": counts.mae,
-                "rmse": counts.rmse,
-                "nmae": counts.nmae,
-                "n_images": float(len(frames)),
-                "n_gt": float(lap.n_gt_total),
-                "n_pred": float(lap.n_pred_total),
-            }
-        )
-        if self.per_threshold:
-            out["ap"] = {t: float(lap.ap_at(t)) for t in self.thresholds}
-        return out
+        """Every registered metric (:mod:`dotloc.evaluation.scores`) as a Python float: ``lmap``,
+        ``ap@5/10/15/20``, ``f1@5``, ``precision@5``, ``recall@5``, ``mae``, ``rmse``,
+        ``nmae``, ``n_images``, ``n_gt``, ``n_pred`` (F1 keys named after ``f1_radius``), and,
+        with ``per_threshold=True``, ``ap``: {threshold: AP} at every configured threshold (the
+        one entry that is not a float; skip it when logging)."""
+        self._report = score(self.frames(), self.thresholds, self.mode, self.f1_radius)
+        return self._report.values(per_threshold=self.per_threshold)
 
-    def report(self) -> LocalizationReport:
-        """The full result of the last :meth:`compute` (running it if needed)."""
+    def report(self) -> Scores:
+        """The :class:`~dotloc.evaluation.scores.Scores` of the last :meth:`compute` (running it
+        if needed): L-AP, F1 counts, counting errors and the frames."""
         self.compute()
         if self._report is None:  # compute() was served from torchmetrics' cache of a copy
             raise DataError("No LocalizationMetrics report is available; call update() first.")

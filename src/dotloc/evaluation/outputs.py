@@ -4,7 +4,8 @@ and a summary table for the console.
 Files, in the run's output directory:
 
 - ``predictions/<image stem>_loc.txt``: the toolkit's prediction files (original frame pixels);
-- ``metrics.json``: :meth:`EvaluationResult.metrics` (training's format plus what was evaluated);
+- ``metrics.json``: :meth:`EvaluationResult.metrics` (training's format,
+  :mod:`dotloc.evaluation.metrics_file`, plus what was evaluated);
 - ``per_sequence.csv``: :meth:`EvaluationResult.sequence_rows`;
 - ``lap_curve.png``: L-AP against the distance threshold;
 - ``blob_tuning.csv``: the blob baseline's tuning grid on the validation split (baseline only).
@@ -29,15 +30,17 @@ from rich.table import Table
 
 from dotloc.errors import ConfigError, DataError
 from dotloc.evaluation.frames import Frame
+from dotloc.evaluation.metrics_file import METRICS_FILE, write_json
 from dotloc.evaluation.prediction_files import prediction_path, write_prediction_file
-from dotloc.evaluation.results import F1_RADIUS, REPORTED_THRESHOLDS, EvaluationResult
+from dotloc.evaluation.results import EvaluationResult
+from dotloc.evaluation.scores import Metric, registered
 from dotloc.inference.writing import write_text, writing
+from dotloc.reporting.plots import plot_lap_curves  # matplotlib is imported when it draws
 
 #: What to do about a full disk under src/eval.py.
 OUT_HINT = "Free some space on that disk, or give hydra.run.dir= a folder on another disk."
 
 PREDICTIONS_DIR = "predictions"
-METRICS_FILE = "metrics.json"
 SEQUENCES_FILE = "per_sequence.csv"
 CURVE_FILE = "lap_curve.png"
 TUNING_FILE = "blob_tuning.csv"
@@ -110,9 +113,6 @@ def write_outputs(
         DiskFullError: the disk is full, naming the file and the bytes it needed; another
             failed write is a :class:`~dotloc.errors.DataError` naming the file.
     """
-    from dotloc.reporting.plots import plot_lap_curves
-    from dotloc.training.records import write_json
-
     out_dir = Path(out_dir)
     for path in (out_dir, *out_dir.parents):
         if path.exists() and not path.is_dir():
@@ -143,26 +143,28 @@ def _fmt(value: float, digits: int = 2) -> str:
     return "n/a" if value is None or math.isnan(value) else f"{value:.{digits}f}"
 
 
+def _shown(m: Metric, value: float) -> str:
+    """A metric's value as the console shows it: a count, or a number (rates in percent)."""
+    if m.kind is int:
+        return str(int(value))
+    return _fmt(100 * value if m.percent else value, m.digits)
+
+
 def summary_rows(result: EvaluationResult) -> list[tuple[str, str]]:
-    """(metric, value) pairs of the console summary."""
+    """(metric, value) pairs of the console summary: every registered metric under its label
+    (F1, precision and recall in percent), then what the L-AP left out."""
     lap = result.lap
-    r = f"{F1_RADIUS:g}"
+    radius = result.scores.f1_radius
+    values = result.values()
     span = f"{min(result.thresholds):g}..{max(result.thresholds):g}" if result.thresholds else ""
-    rows = [(f"L-mAP (τ {span} px)", _fmt(result.lmap))]
-    rows += [(f"L-AP@{t}", _fmt(lap.ap_at(t))) for t in REPORTED_THRESHOLDS]
-    if result.relative is not None:
-        rows.append(("L-mAP (relative τ)", _fmt(result.relative.lmap)))
-    rows += [
-        (f"F1@{r}", _fmt(100 * result.f1.f1)),
-        (f"precision@{r}", _fmt(100 * result.f1.precision)),
-        (f"recall@{r}", _fmt(100 * result.f1.recall)),
-        ("MAE", _fmt(result.counts.mae)),
-        ("RMSE", _fmt(result.counts.rmse)),
-        ("nMAE", _fmt(result.counts.nmae, 4)),
-        ("images", str(len(result.frames))),
-        ("GT points", str(lap.n_gt_total)),
-        ("predictions", str(lap.n_pred_total)),
-    ]
+    rows = []
+    for m in registered():
+        name = m.title(radius)
+        if m.key == "lmap" and span:
+            name += f" (τ {span} px)"
+        rows.append((name, _shown(m, values[m.name(radius)])))
+        if m.key == "lmap" and result.relative is not None:
+            rows.append(("L-mAP (relative τ)", _fmt(result.relative.lmap)))
     if lap.n_frames != lap.n_frames_total or lap.n_pred != lap.n_pred_total:
         rows.append(
             ("entered the L-AP", f"{lap.n_frames} images, {lap.n_gt} GT, {lap.n_pred} predictions")

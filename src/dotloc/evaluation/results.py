@@ -1,8 +1,9 @@
 """One evaluation's numbers: L-AP / L-mAP, F1 at 5 px and counting errors of a set of frames.
 
-:func:`score_frames` computes them; :class:`EvaluationResult` holds them with the frames and
-gives the ``metrics.json`` document (the format training writes, plus what was evaluated), the
-per-sequence rows and the L-AP curve.
+:func:`score_frames` scores them (:func:`dotloc.evaluation.scores.score`, as training's
+:class:`~dotloc.evaluation.LocalizationMetrics` does); :class:`EvaluationResult` holds the
+scores with what was evaluated and gives the ``metrics.json`` document (training's format, plus
+what was evaluated), the per-sequence rows and the L-AP curve.
 """
 
 from __future__ import annotations
@@ -14,47 +15,69 @@ from typing import Any
 import numpy as np
 
 from dotloc.errors import DataError
-from dotloc.evaluation.counting import CountErrors, count_errors_by_sequence, frame_count_errors
-from dotloc.evaluation.f1 import MatchCounts, frame_match_counts, match_counts_by_sequence
+from dotloc.evaluation.counting import CountErrors, count_errors_by_sequence
+from dotloc.evaluation.f1 import MatchCounts, match_counts_by_sequence
 from dotloc.evaluation.frames import Frame, check_unique, sort_key
-from dotloc.evaluation.lap import DEFAULT_THRESHOLDS, LapResult, evaluate_lap
-
-F1_RADIUS = 5.0
-#: AP reported in the summary table beside L-mAP (evaluated even when not among the thresholds).
-REPORTED_THRESHOLDS = (5, 10, 15, 20)
-#: AP columns of the per-sequence table.
-SEQUENCE_THRESHOLDS = (10, 15, 20)
-
-
-def _number(t: float) -> int | float:
-    return int(t) if float(t).is_integer() else float(t)
+from dotloc.evaluation.lap import LapResult, evaluate_lap
+from dotloc.evaluation.metrics_file import metrics_document
+from dotloc.evaluation.scores import F1_RADIUS, SEQUENCE_THRESHOLDS, Scores, score
 
 
 @dataclass
 class EvaluationResult:
     """Everything one evaluation computed, and the frames it was computed on.
 
-    ``lap`` holds AP at ``thresholds`` and at :data:`REPORTED_THRESHOLDS` (per sequence too);
-    ``lmap`` is the mean over ``thresholds`` only. ``relative`` is the L-AP at thresholds
-    relative to the frame size, when asked for. ``info`` says what was evaluated (method,
-    source, dataset, split, options); ``tuning`` is the blob baseline's tuning table.
+    ``scores`` holds the frames, the L-AP (at ``thresholds`` and at the reported thresholds,
+    per sequence too), the F1 counts and the counting errors; ``lmap`` is the mean over
+    ``thresholds`` only. ``relative`` is the L-AP at thresholds relative to the frame size,
+    when asked for. ``info`` says what was evaluated (method, source, dataset, split, options);
+    ``tuning`` is the blob baseline's tuning table.
     """
 
-    frames: list[Frame]
-    mode: str
-    thresholds: tuple[int | float, ...]
-    lap: LapResult
-    lmap: float
-    f1: MatchCounts
-    counts: CountErrors
+    scores: Scores
     relative: LapResult | None = None
     info: dict[str, Any] = field(default_factory=dict)
     tuning: list[dict[str, Any]] | None = None
 
     @property
+    def frames(self) -> list[Frame]:
+        """The evaluated frames (original frame pixels)."""
+        return self.scores.frames
+
+    @property
+    def mode(self) -> str:
+        """The L-AP mode, ``"toolkit"`` or ``"strict"``."""
+        return self.scores.mode
+
+    @property
+    def thresholds(self) -> tuple[int | float, ...]:
+        """The distance thresholds (px) averaged into ``lmap``."""
+        return self.scores.thresholds
+
+    @property
+    def lap(self) -> LapResult:
+        """The L-AP result (pooled and per sequence)."""
+        return self.scores.lap
+
+    @property
+    def lmap(self) -> float:
+        """L-mAP (percent) over ``thresholds``."""
+        return self.scores.lmap
+
+    @property
+    def f1(self) -> MatchCounts:
+        """Match counts at the F1 radius (:data:`~dotloc.evaluation.scores.F1_RADIUS`, 5 px)."""
+        return self.scores.f1
+
+    @property
+    def counts(self) -> CountErrors:
+        """Counting errors (MAE, RMSE, nMAE)."""
+        return self.scores.counts
+
+    @property
     def ap(self) -> dict[int | float, float]:
         """AP (percent) at each configured threshold."""
-        return {t: self.lap.ap_at(t) for t in self.thresholds}
+        return self.scores.ap
 
     @property
     def label(self) -> str:
@@ -62,31 +85,13 @@ class EvaluationResult:
         return str(self.info.get("label") or self.info.get("method") or "eval")
 
     def values(self) -> dict[str, Any]:
-        """Flat metric values, keyed like :class:`~dotloc.evaluation.LocalizationMetrics`."""
-        r = f"{F1_RADIUS:g}"
-        out: dict[str, Any] = {"lmap": self.lmap, "ap": self.ap}
-        out.update({f"ap@{t}": self.lap.ap_at(t) for t in REPORTED_THRESHOLDS})
-        out.update(
-            {
-                f"f1@{r}": self.f1.f1,
-                f"precision@{r}": self.f1.precision,
-                f"recall@{r}": self.f1.recall,
-                "mae": self.counts.mae,
-                "rmse": self.counts.rmse,
-                "nmae": self.counts.nmae,
-                "n_images": len(self.frames),
-                "n_gt": self.lap.n_gt_total,
-                "n_pred": self.lap.n_pred_total,
-            }
-        )
-        return out
+        """Every registered metric, keyed like :meth:`LocalizationMetrics.compute`, with ``ap``."""
+        return self.scores.values()
 
     def metrics(self) -> dict[str, Any]:
         """The ``metrics.json`` document: training's format, plus what entered the L-AP
         (after the toolkit's skips), the relative-threshold L-AP when computed, and ``run``."""
-        from dotloc.training.records import metrics_document
-
-        doc = metrics_document(self.values(), self.mode)
+        doc = metrics_document(self.values(), self.mode, self.scores.f1_radius)
         doc["evaluated"] = {
             "n_frames": self.lap.n_frames,
             "n_gt": self.lap.n_gt,
@@ -109,7 +114,8 @@ class EvaluationResult:
         """One row per sequence: frames, GT points and predictions given, whether the L-AP
         evaluated it (the toolkit skips sequences without detections), its L-mAP and
         AP@10/15/20 (empty when skipped), F1@5 and MAE."""
-        f1 = match_counts_by_sequence(self.frames, F1_RADIUS)
+        radius = self.scores.f1_radius
+        f1 = match_counts_by_sequence(self.frames, radius)
         counts = count_errors_by_sequence(self.frames)
         given: dict[Any, list[Frame]] = {}
         for f in self.frames:
@@ -132,7 +138,7 @@ class EvaluationResult:
             }
             for t in SEQUENCE_THRESHOLDS:
                 row[f"ap@{t}"] = summary.ap[t] if evaluated else None
-            row[f"f1@{F1_RADIUS:g}"] = f1[seq].f1
+            row[f"f1@{radius:g}"] = f1[seq].f1
             row["mae"] = counts[seq].mae
             rows.append(row)
         return rows
@@ -150,23 +156,13 @@ def score_frames(
 
     ``relative=True`` also computes the L-AP at the toolkit's relative thresholds (fractions of
     each frame's shorter side; the frames need ``image_size``).
+
+    Raises:
+        DataError: there are no frames, or a (sequence, frame) pair appears twice.
     """
     frames = check_unique(frames)
     if not frames:
         raise DataError("No images to evaluate (the split is empty, or every image was skipped).")
-    chosen = tuple(_number(t) for t in (DEFAULT_THRESHOLDS if thresholds is None else thresholds))
-    wanted = tuple(dict.fromkeys([*chosen, *REPORTED_THRESHOLDS]))
-    lap = evaluate_lap(frames, thresholds=wanted, mode=mode, per_sequence=True)
-    chosen = tuple(t for t in lap.thresholds if t in set(chosen))
+    scores = score(frames, thresholds, mode, F1_RADIUS, per_sequence=True)
     rel = evaluate_lap(frames, mode=mode, relative=True) if relative else None
-    return EvaluationResult(
-        frames=frames,
-        mode=mode,
-        thresholds=chosen,
-        lap=lap,
-        lmap=float(np.mean([lap.ap_at(t) for t in chosen])),
-        f1=frame_match_counts(frames, F1_RADIUS),
-        counts=frame_count_errors(frames),
-        relative=rel,
-        info=dict(info or {}),
-    )
+    return EvaluationResult(scores=scores, relative=rel, info=dict(info or {}))

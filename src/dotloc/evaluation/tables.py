@@ -5,9 +5,12 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 from dotloc.evaluation.lap import LapResult
+from dotloc.evaluation.scores import SEQUENCE_THRESHOLDS
 
 
-def lap_table(results: Mapping[str, LapResult], thresholds: Sequence[float] = (10, 15, 20)) -> str:
+def lap_table(
+    results: Mapping[str, LapResult], thresholds: Sequence[float] = SEQUENCE_THRESHOLDS
+) -> str:
     """A Markdown table: one row per named result, L-mAP and L-AP at ``thresholds``."""
     head = "| method | L-mAP | " + " | ".join(f"L-AP@{t}" for t in thresholds) + " |"
     rule = "|---|---:|" + "---:|" * len(thresholds)

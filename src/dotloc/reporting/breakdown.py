@@ -30,10 +30,12 @@ import numpy as np
 from dotloc.errors import ConfigError
 from dotloc.evaluation.frames import Frame, sort_key
 from dotloc.evaluation.lap import DEFAULT_THRESHOLDS, evaluate_lap
+from dotloc.evaluation.scores import SEQUENCE_THRESHOLDS
 
 ALTITUDE_EDGES: tuple[float, ...] = (40.0, 60.0, 80.0)
 COUNT_EDGES: tuple[int, ...] = (1, 20, 50, 100)
-REPORTED_THRESHOLDS: tuple[int, ...] = (10, 15, 20)
+#: AP columns of a group's row: those of the per-sequence table.
+GROUP_THRESHOLDS: tuple[int, ...] = SEQUENCE_THRESHOLDS
 UNKNOWN = "unknown"
 GROUPINGS = ("sequence", "altitude", "count")
 
@@ -139,7 +141,7 @@ def lap_by_group(
     mode: str = "toolkit",
     altitude_edges: Sequence[float] = ALTITUDE_EDGES,
     count_edges: Sequence[int] = COUNT_EDGES,
-    report: Sequence[float] = REPORTED_THRESHOLDS,
+    report: Sequence[float] = GROUP_THRESHOLDS,
 ) -> list[GroupLap]:
     """L-AP of each group of ``frames`` (see the module docs), groups in display order.
 
@@ -176,7 +178,7 @@ def lap_by_group(
 
 
 def breakdown_table(
-    groups: Sequence[GroupLap], name: str = "group", report: Sequence[float] = REPORTED_THRESHOLDS
+    groups: Sequence[GroupLap], name: str = "group", report: Sequence[float] = GROUP_THRESHOLDS
 ) -> tuple[list[str], list[list[Any]]]:
     """``(header, rows)`` of :func:`lap_by_group`'s result, for
     :func:`~dotloc.reporting.runs.markdown_table` or a DataFrame."""

@@ -18,10 +18,15 @@ from pathlib import Path
 from typing import Any
 
 from dotloc.errors import ConfigError
+from dotloc.evaluation.scores import SEQUENCE_THRESHOLDS, lookup, reported_keys
+from dotloc.reporting.plots import plot_lap_curves  # matplotlib is imported when it draws
 
+#: The listing's name of the test L-mAP (``lmap`` in metrics.json).
+TEST_LMAP = "test_lmap"
+#: The run listing's columns: the record, the test L-mAP and the paper's L-AP columns.
 COLUMNS = (
     "started", "data", "encoder", "loss", "pd", "epochs", "best_val",
-    "test_lmap", "ap@10", "ap@15", "ap@20", "params", "status", "path",
+    TEST_LMAP, *(f"ap@{t}" for t in SEQUENCE_THRESHOLDS), "params", "status", "path",
 )
 
 
@@ -34,16 +39,21 @@ class Run:
     metrics: dict[str, Any] = field(default_factory=dict)
 
     def get(self, key: str) -> Any:
-        """A column value: record fields, ``test_lmap`` and ``ap@T`` from the test metrics."""
+        """A column value: ``path``, a metric of the test (``test_lmap`` or any registered
+        metric, ``ap@T`` from the AP curve: from metrics.json, else the record's test
+        summary), else a record field, else a metrics.json entry."""
         if key == "path":
             return str(self.path)
+        if key == TEST_LMAP:
+            key = "lmap"
         test = self.record.get("test")
         test = test if isinstance(test, dict) else {}
-        if key == "test_lmap":
-            return self.metrics.get("lmap", test.get("lmap"))
         if key.startswith("ap@"):
             ap = self.metrics.get("ap")
-            return (ap if isinstance(ap, dict) else {}).get(key[3:], test.get(key))
+            ap = ap if isinstance(ap, dict) else {}
+            return ap.get(key[3:], self.metrics.get(key, test.get(key)))
+        if lookup(key) is not None:
+            return self.metrics.get(key, test.get(key))
         if key in self.metrics and key not in self.record:
             return self.metrics[key]
         return self.record.get(key)
@@ -175,11 +185,22 @@ def runs_rows(runs: Sequence[Run], columns: Sequence[str] = COLUMNS) -> list[lis
 ABLATION_HEADER = ("Encoder", "Loss", "PD")
 
 
-def ablation_table(runs: Sequence[Run], metrics: Sequence[str] = ("test_lmap", "ap@10")) -> tuple[list[str], list[list[Any]]]:
+def column_name(key: str) -> str:
+    """A metric's column title: its registered label (``L-mAP``, ``F1@5``), ``L-AP@T``, or the key."""
+    found = lookup("lmap" if key == TEST_LMAP else key)
+    if found is not None:
+        return found.title()
+    return f"L-AP@{key[3:]}" if key.startswith("ap@") else key
+
+
+def ablation_table(runs: Sequence[Run], metrics: Sequence[str] | None = None) -> tuple[list[str], list[list[Any]]]:
     """The paper's Table 4 layout: one row per encoder x loss x PD, metric columns per dataset.
 
+    ``metrics`` default to the registry's reported metrics
+    (:func:`~dotloc.evaluation.scores.reported_keys`: L-mAP, L-AP@5, L-AP@10, F1@5, MAE).
     Several runs of one cell (seeds) are averaged. Returns ``(header, rows)`` with numbers.
     """
+    metrics = tuple(reported_keys() if metrics is None else metrics)
     datasets = sorted({str(r.get("data")) for r in runs})
     cells: dict[tuple, dict[str, list[float]]] = {}
     for r in runs:
@@ -188,8 +209,7 @@ def ablation_table(runs: Sequence[Run], metrics: Sequence[str] = ("test_lmap", "
             value = r.get(m)
             if value is not None:
                 cells.setdefault(key, {}).setdefault(f"{r.get('data')}:{m}", []).append(float(value))
-    names = {"test_lmap": "L-mAP"}
-    header = list(ABLATION_HEADER) + [f"{d} {names.get(m, 'L-AP@' + m[3:] if m.startswith('ap@') else m)}" for d in datasets for m in metrics]
+    header = list(ABLATION_HEADER) + [f"{d} {column_name(m)}" for d in datasets for m in metrics]
     order = {"MSE": 0, "PDL": 1}
     rows = []
     for key in sorted(cells, key=lambda k: (k[0], order.get(k[1], 2), k[2])):
@@ -222,9 +242,8 @@ def csv_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
 
 
 def write_report(runs: Sequence[Run], out_dir: str | os.PathLike) -> dict[str, Path]:
-    """Write ``ablation.md``, ``ablation.csv`` and ``lap_curves.png`` for ``runs`` into ``out_dir``."""
-    from dotloc.reporting.plots import plot_lap_curves
-
+    """Write ``ablation.md``, ``ablation.csv`` (:func:`ablation_table` of the reported metrics)
+    and ``lap_curves.png`` for ``runs`` into ``out_dir``."""
     if not runs:
         raise ConfigError("No runs to report on: check the directory or the filters.")
     out = Path(out_dir)

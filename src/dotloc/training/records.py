@@ -6,7 +6,11 @@ Every run directory gets:
 - ``run.json``: status, start / end time, data, encoder, loss, stem, factor, parameters,
   epochs, best validation metric, checkpoint paths, W&B run link, sweep group,
 - ``epochs.jsonl``: one line of metrics per validation epoch,
-- ``metrics.json``: the final test metrics (the evaluation's keys, AP per threshold included).
+- ``metrics.json``: the final test metrics, in the evaluation's format
+  (:mod:`dotloc.evaluation.metrics_file`, AP per threshold included).
+
+``run.json`` also keeps a summary of each test: the metrics the registry marks ``summary``
+(:func:`dotloc.evaluation.scores.summary_keys`: L-mAP, L-AP@5..20, F1@5, MAE).
 
 A failed or interrupted attempt to continue a finished run (``resume=``) leaves that run's
 record as it was and notes the attempt under ``last_attempt``.
@@ -23,26 +27,16 @@ from typing import Any
 
 import lightning as L
 from lightning.pytorch.callbacks import Callback, ModelCheckpoint
+from lightning.pytorch.loggers import WandbLogger
+
+from dotloc.evaluation.metrics_file import METRICS_FILE, metrics_document, write_json
+from dotloc.evaluation.scores import lookup, summary_keys
 
 RUN_FILE = "run.json"
 EPOCHS_FILE = "epochs.jsonl"
-METRICS_FILE = "metrics.json"
 CONFIG_FILE = "config.yaml"
 
 log = logging.getLogger(__name__)
-
-
-def write_json(path: str | os.PathLike, data: dict[str, Any]) -> None:
-    """Write JSON atomically (temporary file, then rename)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        tmp.write_text(json.dumps(data, indent=2, default=_default) + "\n")
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
 
 
 def read_record(path: str | os.PathLike) -> dict[str, Any]:
@@ -64,27 +58,11 @@ def read_record(path: str | os.PathLike) -> dict[str, Any]:
     return {}
 
 
-def _default(value: Any) -> Any:
-    if hasattr(value, "item"):
-        return value.item()
-    if isinstance(value, Path):
-        return str(value)
-    return str(value)
-
-
-def metrics_document(values: dict[str, Any], mode: str) -> dict[str, Any]:
-    """``metrics.json`` content from a metric's computed values."""
-    doc: dict[str, Any] = {"mode": mode}
-    ap = values.get("ap") or {}
-    doc["lmap"] = float(values["lmap"])
-    doc["ap"] = {str(int(t) if float(t).is_integer() else t): float(v) for t, v in ap.items()}
-    for key in ("f1@5", "precision@5", "recall@5", "mae", "rmse", "nmae"):
-        if key in values:
-            doc[key] = float(values[key])
-    for key in ("n_images", "n_gt", "n_pred"):
-        if key in values:
-            doc[key] = int(values[key])
-    return doc
+def record_summary(values: dict[str, Any]) -> dict[str, Any]:
+    """The summary of a test kept in ``run.json`` (under the test's name): each of
+    :func:`~dotloc.evaluation.scores.summary_keys` found in ``values`` (a computed metric's
+    values), as its ``kind``."""
+    return {k: lookup(k).kind(values[k]) for k in summary_keys() if k in values}
 
 
 class RunRecord(Callback):
@@ -166,8 +144,7 @@ class RunRecord(Callback):
         else:  # a second test (held-out styles): beside the first one's keys, under its name
             first = read_record(self.run_dir / METRICS_FILE)
             write_json(self.run_dir / METRICS_FILE, {**first, stage: doc})
-        self.record[stage] = {k: doc[k] for k in ("lmap", "f1@5", "mae") if k in doc}
-        self.record[stage].update({f"ap@{t}": doc["ap"][t] for t in ("5", "10", "15", "20") if t in doc["ap"]})
+        self.record[stage] = record_summary(values)
         self.record["status"] = "finished"
         self.record["finished"] = time.strftime("%Y-%m-%dT%H:%M:%S")
         self._write(trainer)
@@ -197,8 +174,6 @@ class RunRecord(Callback):
 
 
 def _wandb_url(trainer: L.Trainer) -> str | None:
-    from lightning.pytorch.loggers import WandbLogger
-
     for logger in trainer.loggers:
         if isinstance(logger, WandbLogger):
             try:
