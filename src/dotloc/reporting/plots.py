@@ -21,7 +21,7 @@ def plot_lap_curves(
     ``path`` when given and returns it, else returns the axes. Uses matplotlib's object API, so
     it never switches the backend of a running session.
     """
-    from matplotlib.figure import Figure
+    from matplotlib.figure import Figure  # speed: matplotlib loads only when a plot is drawn
 
     fig = None
     if ax is None:
@@ -65,7 +65,7 @@ def draw_points(
     count: bool = True,
 ) -> np.ndarray:
     """RGB uint8 overlay: ground truth as green rings, predictions as red dots, and the count."""
-    import cv2
+    import cv2  # speed: OpenCV loads only when an overlay is drawn
 
     out = np.ascontiguousarray(image.copy())
     if gt is not None:

@@ -9,14 +9,13 @@ import lightning as L
 import numpy as np
 import torch
 from lightning.pytorch.callbacks import Callback
+from lightning.pytorch.loggers import WandbLogger
 
 from dotloc.reporting.plots import draw_points, plot_lap_curves
 
 
 def wandb_loggers(trainer: L.Trainer) -> list:
     """The trainer's W&B loggers (none when W&B is not used)."""
-    from lightning.pytorch.loggers import WandbLogger
-
     return [lg for lg in trainer.loggers if isinstance(lg, WandbLogger)]
 
 
@@ -53,7 +52,7 @@ class PredictionSamples(Callback):
             gt = batch["orig_points"][b].cpu().numpy() / scale
             images.append(draw_points(image, pred[:, :2].cpu().numpy() / scale, gt))
         self.dir.mkdir(parents=True, exist_ok=True)
-        import cv2
+        import cv2  # speed: OpenCV loads only when a sample image is written
 
         grid = np.concatenate(images, axis=1) if len({i.shape for i in images}) == 1 else images[0]
         cv2.imwrite(str(self.dir / f"val_epoch{trainer.current_epoch:03d}.png"), cv2.cvtColor(grid, cv2.COLOR_RGB2BGR))
