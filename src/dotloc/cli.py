@@ -28,6 +28,10 @@ log = logging.getLogger("dotloc")
 #: The Hydra configs: conf/ of the checkout that holds this package (src/dotloc/ -> ../../conf).
 CONF_DIR = Path(__file__).resolve().parents[2] / "conf"
 
+# Also here, not only in hydra_entry's main: a script that calls hydra.main itself and uses
+# run_task (src/train.py) needs ${dotloc.first:...} before Hydra resolves its run directory.
+register_resolvers()
+
 
 def config_dir() -> Path:
     """:data:`CONF_DIR`, or exit with status 2 and a message when it is not there.

@@ -76,3 +76,14 @@ def test_missing_configs_end_with_a_message_not_a_traceback(monkeypatch, tmp_pat
     assert ended.value.code == 2
     err = capsys.readouterr().err
     assert f"not at {tmp_path / 'conf'}" in err and "pip install -e ." in err
+
+
+def test_src_train_resolves_its_run_directory_and_refuses_a_bad_override(tmp_path) -> None:
+    """src/train.py calls hydra.main itself: importing dotloc.cli registers ${dotloc.first:...}."""
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "src" / "train.py"), "trainer.max_epochs=abc",
+         f"paths.log_dir={tmp_path}"],
+        capture_output=True, text=True, timeout=120, check=False, cwd=tmp_path,
+    )  # fmt: skip
+    assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
+    assert done.stderr.strip().splitlines()[-1].startswith("error: trainer.max_epochs=abc")
