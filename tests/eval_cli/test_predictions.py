@@ -14,6 +14,8 @@ import scipy.io
 from dotloc.errors import DataError
 from dotloc.evaluation.eval_task import run_eval
 from dotloc.evaluation.evaluate import evaluate_predictions
+from dotloc.evaluation.frames_file import read_frames
+from dotloc.evaluation.lap import evaluate_lap
 from dotloc.evaluation.options import ScoringOptions
 from tests.eval_cli.conftest import compose_eval
 from tests.eval_cli.helpers import with_confidence, write_dot_tree, write_predictions
@@ -125,6 +127,13 @@ def test_script_writes_metrics_and_sequence_table(tmp_path, labels):
     assert rows[1]["evaluated"] == "False" and rows[1]["lmap"] == "" and rows[1]["n_gt"] == "4"
     assert float(rows[1]["mae"]) == pytest.approx(2.0) and rows[1]["f1@5"] == "0"
     assert (out / "lap_curve.png").stat().st_size > 1000
+    # the bootstrap interval: 2 sequences are too few, so frames are resampled
+    low, high = doc["lmap_ci95"]
+    assert low <= doc["lmap"] <= high == pytest.approx(100.0)
+    assert doc["lmap_ci95_bootstrap"]["unit"] == "frame" and doc["lmap_ci95_bootstrap"]["n_units"] == 4
+    # frames.npz scores to the same numbers without the data set
+    back = read_frames(out / "frames.npz")
+    assert evaluate_lap(back).lmap == pytest.approx(result.lmap) and len(back) == 4
 
 
 def test_gt_outside_the_frame_is_scored_as_labelled(tmp_path):

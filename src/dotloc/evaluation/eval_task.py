@@ -105,6 +105,15 @@ def run_eval(cfg: Any, out_dir: str | os.PathLike | None = None) -> EvaluationRe
     """Run the evaluation a ``conf/eval.yaml`` config describes; write its files into
     ``out_dir`` (default ``cfg.paths.output_dir``) and print its summary."""
     which, result = evaluate_config(cfg)
+    boot = cfg.get("bootstrap") or {}
+    n_boot = int(boot.get("n_boot", 1000))
+    if n_boot < 0:
+        raise ConfigError(f"bootstrap.n_boot={n_boot}: give a number of replicates, or 0 for no interval.")
+    if n_boot > 0:
+        result.add_interval(
+            n_boot=n_boot, unit=str(boot.get("unit", "auto")),
+            level=float(boot.get("level", 0.95)), seed=int(boot.get("seed", 0)),
+        )
     out_dir = Path(out_dir if out_dir is not None else cfg.paths.output_dir)
     write_predictions = which != "preds" and bool(cfg.get("write_predictions", True))
     paths = write_outputs(result, out_dir, predictions=write_predictions)

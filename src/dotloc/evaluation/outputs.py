@@ -7,6 +7,8 @@ Files, in the run's output directory:
 - ``metrics.json``: :meth:`EvaluationResult.metrics` (training's format,
   :mod:`dotloc.evaluation.metrics_file`, plus what was evaluated);
 - ``per_sequence.csv``: :meth:`EvaluationResult.sequence_rows`;
+- ``frames.npz``: GT and predictions of every evaluated frame (:mod:`dotloc.evaluation.frames_file`),
+  so that intervals and paired comparisons can be computed later without the model or data;
 - ``lap_curve.png``: L-AP against the distance threshold;
 - ``blob_tuning.csv``: the blob baseline's tuning grid on the validation split (baseline only).
 
@@ -30,6 +32,7 @@ from rich.table import Table
 
 from dotloc.errors import ConfigError, DataError
 from dotloc.evaluation.frames import Frame
+from dotloc.evaluation.frames_file import write_frames
 from dotloc.evaluation.metrics_file import METRICS_FILE, write_json
 from dotloc.evaluation.prediction_files import prediction_path, write_prediction_file
 from dotloc.evaluation.results import EvaluationResult
@@ -41,6 +44,8 @@ from dotloc.reporting.plots import plot_lap_curves  # matplotlib is imported whe
 OUT_HINT = "Free some space on that disk, or give hydra.run.dir= a folder on another disk."
 
 PREDICTIONS_DIR = "predictions"
+#: GT and predictions of every evaluated frame, to bootstrap or pair this evaluation later.
+FRAMES_NPZ = "frames.npz"
 SEQUENCES_FILE = "per_sequence.csv"
 CURVE_FILE = "lap_curve.png"
 TUNING_FILE = "blob_tuning.csv"
@@ -130,6 +135,8 @@ def write_outputs(
         write_json(out_dir / METRICS_FILE, metrics)
     paths["metrics"] = out_dir / METRICS_FILE
     paths["per_sequence"] = write_csv(out_dir / SEQUENCES_FILE, result.sequence_rows())
+    with writing(out_dir / FRAMES_NPZ, hint=OUT_HINT):
+        paths["frames"] = write_frames(out_dir / FRAMES_NPZ, result.frames)
     title = f"L-AP vs distance threshold ({result.mode} mode)"
     with writing(out_dir / CURVE_FILE, hint=OUT_HINT):
         curve = plot_lap_curves({result.label: result.curve()}, out_dir / CURVE_FILE, title)
@@ -163,6 +170,10 @@ def summary_rows(result: EvaluationResult) -> list[tuple[str, str]]:
         if m.key == "lmap" and span:
             name += f" (τ {span} px)"
         rows.append((name, _shown(m, values[m.name(radius)])))
+        if m.key == "lmap" and result.interval is not None:
+            ci = result.interval
+            rows.append((f"L-mAP {100 * ci.level:g} % interval",
+                         f"{_fmt(ci.low)} .. {_fmt(ci.high)} ({ci.n_units} {ci.unit}s resampled)"))
         if m.key == "lmap" and result.relative is not None:
             rows.append(("L-mAP (relative τ)", _fmt(result.relative.lmap)))
     if lap.n_frames != lap.n_frames_total or lap.n_pred != lap.n_pred_total:

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from dotloc.errors import DataError
+from dotloc.evaluation.bootstrap import Interval, lmap_interval
 from dotloc.evaluation.counting import CountErrors, count_errors_by_sequence
 from dotloc.evaluation.f1 import MatchCounts, match_counts_by_sequence
 from dotloc.evaluation.frames import Frame, check_unique, sort_key
@@ -31,13 +32,23 @@ class EvaluationResult:
     per sequence too), the F1 counts and the counting errors; ``lmap`` is the mean over
     ``thresholds`` only. ``relative`` is the L-AP at thresholds relative to the frame size,
     when asked for. ``info`` says what was evaluated (method, source, dataset, split, options);
-    ``tuning`` is the blob baseline's tuning table.
+    ``tuning`` is the blob baseline's tuning table; ``interval`` the L-mAP's bootstrap
+    interval once :meth:`add_interval` computed it.
     """
 
     scores: Scores
     relative: LapResult | None = None
     info: dict[str, Any] = field(default_factory=dict)
     tuning: list[dict[str, Any]] | None = None
+    interval: Interval | None = None
+
+    def add_interval(self, n_boot: int = 1000, unit: str = "auto", level: float = 0.95, seed: int = 0) -> Interval:
+        """The L-mAP's bootstrap interval over test sequences (or frames; see
+        :mod:`dotloc.evaluation.bootstrap`), kept in :attr:`interval` and in ``metrics.json``."""
+        self.interval = lmap_interval(
+            self.frames, self.thresholds, self.mode, unit=unit, n_boot=n_boot, level=level, seed=seed
+        )
+        return self.interval
 
     @property
     def frames(self) -> list[Frame]:
@@ -102,6 +113,13 @@ class EvaluationResult:
             doc["relative"] = {
                 "lmap": self.relative.lmap,
                 "ap": {f"{100 * t:g}%": v for t, v in self.relative.ap.items()},
+            }
+        if self.interval is not None:
+            pct = f"{100 * self.interval.level:g}"
+            doc[f"lmap_ci{pct}"] = [self.interval.low, self.interval.high]
+            doc[f"lmap_ci{pct}_bootstrap"] = {
+                "unit": self.interval.unit, "n_units": self.interval.n_units, "n_boot": self.interval.n_boot,
+                "method": "percentile bootstrap; each replicate draws the units with replacement",
             }
         doc["run"] = dict(self.info)
         return doc
