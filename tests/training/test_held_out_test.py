@@ -7,11 +7,13 @@ from pathlib import Path
 
 import pytest
 
+from dotloc.evaluation.frames_file import frames_file_name, read_frames
+from dotloc.evaluation.lap import evaluate_lap
 from dotloc.training.train_task import train
 
 from .conftest import TINY_SYNTHETIC, compose_train, tiny_overrides
 
-SEED = 4  # a tiny set whose test and held-out sequences both hold people (8 and 24)
+SEED = 4  # a tiny set whose test and held-out sequences both hold people (as many, since v4)
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +54,15 @@ def test_quickstart_tests_in_style_and_held_out(tiny_data, tmp_path) -> None:
     held = metrics["test_held_out"]
     # each test scored its own split: in-style test.txt, held-out test_held_out.txt
     assert metrics["n_gt"] == people(root, "test") and held["n_gt"] == people(root, "test_held_out")
-    assert 0 < people(root, "test") != people(root, "test_held_out")
+    assert people(root, "test") > 0
+    # the frames files hold each test's own sequences and score to its metrics
+    for name, split, doc in (("test", "test", metrics), ("test_held_out", "test_held_out", held)):
+        frames = read_frames(run_dir / frames_file_name(name))
+        sequences = (root / f"{split}.txt").read_text().split()
+        assert len(frames) == sum(len(list((root / "labels" / q).glob("*.txt"))) for q in sequences)
+        assert sum(len(f.gt) for f in frames) == people(root, split)
+        assert evaluate_lap(frames).lmap == pytest.approx(doc["lmap"])
+    assert not set((root / "test.txt").read_text().split()) & set((root / "test_held_out.txt").read_text().split())
     assert 0.0 <= held["lmap"] <= 100.0 and set(held) >= {"lmap", "ap", "f1@5", "mae"}
     record = json.loads((run_dir / "run.json").read_text())
     assert record["status"] == "finished"

@@ -23,6 +23,11 @@ from dotloc.errors import DataError
 from dotloc.evaluation.frames import Frame
 
 FRAMES_FILE = "test_frames.npz"
+
+
+def frames_file_name(stage: str = "test") -> str:
+    """A run's frames file of one test stage: ``test_frames.npz``, ``test_held_out_frames.npz``."""
+    return f"{stage}_frames.npz"
 KEYS = ("sequence", "frame", "key_is_int", "gt", "gt_offsets", "pred", "pred_offsets", "image_size")
 
 

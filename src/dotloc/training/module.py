@@ -205,8 +205,10 @@ class DotModule(L.LightningModule):
     def test_step(self, batch: dict[str, Any], batch_idx: int) -> None:
         self._eval_step(batch, self.test_metrics, self.test_stage)
 
-    def _log_metrics(self, metrics: LocalizationMetrics, stage: str) -> dict[str, Any]:
+    def _log_metrics(self, metrics: LocalizationMetrics, stage: str, keep_frames: bool = False) -> dict[str, Any]:
         values = metrics.compute()
+        if keep_frames:  # every rank's frames (compute gathered them), for the run's frames file
+            self.test_frames = metrics.report().frames
         scalars = {f"{stage}/{k}": float(v) for k, v in values.items() if isinstance(v, (int, float))}
         self.log_dict(scalars, sync_dist=False)
         metrics.reset()
@@ -216,7 +218,7 @@ class DotModule(L.LightningModule):
         self._log_metrics(self.val_metrics, "val")
 
     def on_test_epoch_end(self) -> None:
-        self.test_results = self._log_metrics(self.test_metrics, self.test_stage)
+        self.test_results = self._log_metrics(self.test_metrics, self.test_stage, keep_frames=True)
 
     # -- optimisation ---------------------------------------------------------------------
     def configure_optimizers(self):

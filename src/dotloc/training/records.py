@@ -6,6 +6,8 @@ Every run directory gets:
 - ``run.json``: status, start / end time, data, encoder, loss, stem, factor, parameters,
   epochs, best validation metric, checkpoint paths, W&B run link, sweep group,
 - ``epochs.jsonl``: one line of metrics per validation epoch,
+- ``test_frames.npz`` (``test_held_out_frames.npz``): every test frame's GT and predictions
+  (:mod:`dotloc.evaluation.frames_file`), for bootstrap intervals and paired comparisons;
 - ``metrics.json``: the final test metrics, in the evaluation's format
   (:mod:`dotloc.evaluation.metrics_file`, AP per threshold included).
 
@@ -29,6 +31,7 @@ import lightning as L
 from lightning.pytorch.callbacks import Callback, ModelCheckpoint
 from lightning.pytorch.loggers import WandbLogger
 
+from dotloc.evaluation.frames_file import frames_file_name, write_frames
 from dotloc.evaluation.metrics_file import METRICS_FILE, metrics_document, write_json
 from dotloc.evaluation.scores import lookup, summary_keys
 
@@ -144,6 +147,9 @@ class RunRecord(Callback):
         else:  # a second test (held-out styles): beside the first one's keys, under its name
             first = read_record(self.run_dir / METRICS_FILE)
             write_json(self.run_dir / METRICS_FILE, {**first, stage: doc})
+        frames = getattr(pl_module, "test_frames", None)
+        if frames is not None:  # GT and predictions, so intervals and paired tests need no rerun
+            write_frames(self.run_dir / frames_file_name(stage), frames)
         self.record[stage] = record_summary(values)
         self.record["status"] = "finished"
         self.record["finished"] = time.strftime("%Y-%m-%dT%H:%M:%S")
