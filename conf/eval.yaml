@@ -1,4 +1,4 @@
-# python src/eval.py ckpt=PATH | preds=DIR | baseline=blob  [data=upcount|dronecrowd|synthetic] [key=value ...]
+# python src/eval.py ckpt=PATH | preds=DIR | baseline=blob  [data=upcount|dronecrowd|synthetic|points_csv] [key=value ...]
 # Scores one method on one split; writes predictions/<stem>_loc.txt, metrics.json,
 # per_sequence.csv and lap_curve.png (and blob_tuning.csv for the baseline) into the run
 # directory (logs/eval/runs/<date>_<time>). See src/eval.py for the paper's commands.
@@ -19,6 +19,15 @@ split: test               # val | test (train too for preds=)
 mode: toolkit             # toolkit (the published protocol, quirks included) | strict
 thresholds: null          # distance thresholds in px; null: 1..25 (L-mAP is their mean)
 relative: false           # also the toolkit's thresholds relative to the frame's shorter side
+
+# The L-mAP's percentile bootstrap interval (metrics.json lmap_ci95): test sequences are drawn
+# with replacement (frames of a sequence are not independent), or frames when the split has
+# fewer than 10 sequences; unit= sequence | frame forces one. n_boot=0: no interval.
+bootstrap:
+  n_boot: 1000
+  unit: auto
+  level: 0.95
+  seed: 0
 
 # preds=: a labelled image without prediction file: error | empty (no detections) | skip
 missing: error

@@ -7,29 +7,11 @@
 
 Every ``trainer.*`` key is a Lightning Trainer argument (``trainer.max_epochs=3``,
 ``trainer.fast_dev_run=true``); see conf/train.yaml for the rest.
+
+The program is dotloc.entry_points.train, installed as dotloc-train.
 """
 
-from __future__ import annotations
-
-import hydra
-from omegaconf import DictConfig
-
-from dotloc.cli import run_task
-
-
-@hydra.main(version_base="1.3", config_path="../conf", config_name="train")
-def main(cfg: DictConfig) -> float | None:
-    """Entry point; returns the test L-mAP (what Hydra sweepers optimise)."""
-
-    def task() -> dict:
-        # imported after run_task's option check: a bad override is refused before torch loads
-        from dotloc.training.train_task import train
-
-        return train(cfg)
-
-    metrics = run_task(task)
-    return metrics.get("lmap") if metrics else None
-
+from dotloc.entry_points.train import main
 
 if __name__ == "__main__":
     main()

@@ -5,7 +5,7 @@ would only fail deep inside Lightning or a DataLoader, with a traceback. :data:`
 per script (its Hydra config name), what every typed option accepts, and
 :func:`check_options` refuses anything else with a :class:`~dotloc.errors.ConfigError` naming
 the option, the value and an example. :func:`dotloc.cli.run_task` checks the command line's
-overrides of every script with it before the task starts; the training pipeline also checks
+overrides of every script with it before the task starts; the training task also checks
 its composed (and, for ``resume=``, merged) config.
 
 Options not listed are checked where they are used (choices such as ``loss.name``, sizes,
@@ -260,6 +260,9 @@ EVAL: dict[str, Spec] = {
     "blob.sigmas": list_of(number(above=0), example="[1.0, 2.0]"),
     "blob.thresholds": list_of(number(), example="[0.01, 0.02]"),
     "blob.max_val_images": optional(integer(1, "20")),
+    "bootstrap.n_boot": integer(0, "1000"),
+    "bootstrap.level": number(above=0, example="0.95"),
+    "bootstrap.seed": integer(example="0"),
 }
 
 PREDICT: dict[str, Spec] = {

@@ -7,7 +7,7 @@ import pytest
 from dotloc.data.datamodule import DotDataModule
 from dotloc.data.synthetic import SyntheticConfig, generate_synthetic
 from dotloc.errors import ConfigError
-from dotloc.evaluation.runner import split_labels
+from dotloc.evaluation.ground_truth import split_ground_truth
 
 TINY = {
     "n_train_sequences": 2,
@@ -40,7 +40,7 @@ def test_the_test_split_follows_test_styles(root, styles, split_file):
     sequences = {s["sequence_name"] for s in module.datasets["test"]}
     assert sequences == set(expected) and len(expected) == 2
     assert module.split_file("test") == split_file and module.split_file("val") == "val"
-    labels = split_labels(module, "test")  # evaluation's ground truth reads the same split
+    labels = split_ground_truth(module.dataset, module.root, module.split_file("test"), module.fold)
     assert {seq for seq, _ in labels.keys.values()} == set(expected)
 
 

@@ -1,5 +1,4 @@
-"""The option groups built once from conf/eval.yaml, the data module built by ``instantiate``,
-and the old ``dotloc.evaluation.runner`` keywords."""
+"""The option groups built once from conf/eval.yaml, the data module built by ``instantiate``."""
 
 from __future__ import annotations
 
@@ -13,7 +12,7 @@ from dotloc.errors import ConfigError
 from dotloc.evaluation.loading import build_datamodule, split_loader
 from dotloc.evaluation.options import BlobTuning, InferenceOptions, ScoringOptions
 from tests.eval_cli.conftest import compose_eval
-from tests.eval_cli.helpers import PeakModel, write_dot_tree
+from tests.eval_cli.helpers import write_dot_tree
 
 
 def test_inference_options_from_the_eval_config(tmp_path):
@@ -122,15 +121,3 @@ def test_data_module_errors_are_config_errors(tmp_path):
         build_datamodule({**data, "colour": "red"})
     with pytest.raises(ConfigError, match=r"data.pad_mode: got 'stretch'"):  # not wrapped
         build_datamodule({**data, "pad_mode": "stretch"})
-
-
-def test_the_old_runner_module_takes_the_options_as_keywords(tmp_path):
-    from dotloc.evaluation import runner  # the shim: this test goes with runner.py
-
-    data = _tree_data(tmp_path)
-    result = runner.evaluate_model(
-        PeakModel().eval(), data, "val", batch_size=2, strategy="sliding_window", tiles=2,
-        mode="strict", progress=False,
-    )
-    assert result.lmap == pytest.approx(100.0) and result.mode == "strict"
-    assert result.info["strategy"] == "sliding_window" and result.info["tiles"] == 2

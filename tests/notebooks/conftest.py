@@ -107,7 +107,7 @@ def nb_data(tmp_path_factory) -> Path:
 @pytest.fixture(scope="session")
 def nb_runs(nb_data, tmp_path_factory) -> Path:
     """A log directory holding two tiny finished runs (resnet18 MSE, resnet18 PDL + PD)."""
-    from dotloc.training.pipeline import train
+    from dotloc.training.train_task import train
 
     logs = tmp_path_factory.mktemp("nb_logs")
     synthetic = [f"data.synthetic.{k}={v}" for k, v in NB_SYNTHETIC.items()]

@@ -21,7 +21,7 @@ import torch
 import dotloc.checkpoint
 from dotloc.checkpoint import atomic_torch_save, read_checkpoint
 from dotloc.errors import CheckpointError
-from dotloc.training.pipeline import AtomicCheckpointIO, train
+from dotloc.training.train_task import AtomicCheckpointIO, train
 
 from .conftest import ENV, ROOT, compose_train, train_overrides
 

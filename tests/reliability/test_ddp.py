@@ -59,8 +59,8 @@ def test_ddp_two_cpu_processes_validate_and_test_like_one(tmp_path, one_thread) 
     from hydra.utils import instantiate
     from omegaconf import OmegaConf
 
-    from dotloc.training.pipeline import build_module
     from dotloc.training.records import metrics_document
+    from dotloc.training.train_task import build_module
 
     cfg = OmegaConf.load(run_dir / "config.yaml")
     datamodule = instantiate(cfg.data, _convert_="all")

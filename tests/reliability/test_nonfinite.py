@@ -11,7 +11,7 @@ import torch
 
 from dotloc.errors import NonFiniteLossError
 from dotloc.training.module import DotModule
-from dotloc.training.pipeline import train
+from dotloc.training.train_task import train
 
 from .conftest import compose_train, train_overrides
 

@@ -13,7 +13,7 @@ from hydra import compose, initialize_config_dir
 from dotloc.cli import run_task
 from dotloc.errors import ConfigError
 from dotloc.option_types import SCHEMA, check_config, check_options, parse_overrides
-from dotloc.training.pipeline import train
+from dotloc.training.train_task import train
 
 from .conftest import CONF, compose_train, run
 

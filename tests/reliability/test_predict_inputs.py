@@ -281,7 +281,7 @@ def test_the_scripts_end_a_bad_threshold_with_status_2(checkpoints, tmp_path) ->
 
 
 def test_eval_refuses_a_bad_threshold_before_reading_data(checkpoints, tmp_path) -> None:
-    from dotloc.evaluation.runner import run_eval
+    from dotloc.evaluation.eval_task import run_eval
     from tests.eval_cli.conftest import compose_eval
 
     cfg = compose_eval(
@@ -341,7 +341,7 @@ def test_a_real_network_on_a_1x1_and_a_3x2_image(checkpoints, tmp_path) -> None:
 
 def test_a_blob_threshold_of_1_or_more_is_refused(tmp_path) -> None:
     """The DoG response of grey levels / 255 stays below 1: such a threshold finds nothing."""
-    from dotloc.evaluation.runner import evaluate_blob
+    from dotloc.evaluation.evaluate import evaluate_blob
 
     with pytest.raises(ConfigError, match=r"blob\.threshold=1\.5.*below 1"):
         build_detector(baseline="blob", blob={"threshold": 1.5})

@@ -30,9 +30,9 @@ from dotloc.cli import run_task
 from dotloc.diskspace import disk_full_cause, disk_full_message, naming_disk_full
 from dotloc.errors import ConfigError, DataError, DiskFullError, RunDirError
 from dotloc.reporting.runs import RunRecordWarning, find_runs
-from dotloc.training import pipeline
-from dotloc.training.pipeline import load_resume_config, train
+from dotloc.training import train_task as pipeline
 from dotloc.training.run_dir import check_new_run_dir, is_first_process
+from dotloc.training.train_task import load_resume_config, train
 
 from .conftest import compose_train, run, train_overrides
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from dotloc.errors import DataError
-from dotloc.training.pipeline import train
+from dotloc.training.train_task import train
 
 from .conftest import compose_train, train_overrides
 

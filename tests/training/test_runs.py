@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from dotloc.evaluation.scores import summary_keys
-from dotloc.training.pipeline import train
+from dotloc.training.train_task import train
 from tests.data.trees import write_dronecrowd, write_upcount
 
 from .conftest import compose_train, run_script, tiny_overrides

@@ -4,7 +4,7 @@
 ``src/<name>.py`` runs ``main()`` of :mod:`dotloc.entry_points.<name>`; pyproject's
 ``[project.scripts]`` installs the same as ``dotloc-<name>`` (``dotloc-eval-tracks`` for
 ``eval_tracks``). Each ``main`` only calls its task (``<package>/<name>_task.py``, or the
-evaluation runner) through :func:`dotloc.cli.run_task` and prints a brief summary; the task is
+evaluation task) through :func:`dotloc.cli.run_task` and prints a brief summary; the task is
 imported inside it, after the command line's options are checked, so that a bad override or
 ``--help`` answers before torch loads.
 """

@@ -17,6 +17,7 @@ from omegaconf import OmegaConf
 from rich.console import Console
 
 from dotloc.errors import ConfigError
+from dotloc.evaluation.bootstrap import UNITS
 from dotloc.evaluation.evaluate import evaluate_blob, evaluate_checkpoint, evaluate_predictions
 from dotloc.evaluation.lap import MODES
 from dotloc.evaluation.loading import check_image_split
@@ -48,6 +49,9 @@ def check_config(cfg: Any) -> str:
         )
     if given == ["baseline"] and cfg.baseline != "blob":
         raise ConfigError(f"baseline={cfg.baseline!r}: the one baseline is blob.")
+    unit = str((cfg.get("bootstrap") or {}).get("unit", "auto"))
+    if unit not in UNITS:
+        raise ConfigError(f"bootstrap.unit={unit!r}: choose one of {', '.join(UNITS)}.")
     if cfg.mode not in MODES:
         raise ConfigError(f"mode={cfg.mode!r}: choose one of {', '.join(MODES)}.")
     if str(cfg.get("device", "auto")).split(":")[0] not in DEVICES:

@@ -12,9 +12,9 @@ from dotloc.data.seeding import seed_epoch
 from dotloc.errors import ConfigError, NonFiniteLossError
 from dotloc.evaluation.metric import LocalizationMetrics
 from dotloc.inference.predict_points import predict_points
-from dotloc.inference.sliding_window import as_tile_counts
 from dotloc.losses import build_loss, loss_readout
 from dotloc.models import build_model
+from dotloc.option_types import tile_counts
 from dotloc.point_extraction import extract_points
 from dotloc.targets import gaussian_targets, point_sigmas
 from dotloc.training.optim import build_optimizer, build_scheduler
@@ -94,7 +94,7 @@ class DotModule(L.LightningModule):
         self.extraction = dict(extraction)
         mode = evaluation.get("mode", "toolkit")
         tiles = evaluation.get("tiles")  # validate / test with a sliding window (tile-trained models)
-        self.eval_tiles = None if tiles is None else as_tile_counts(tiles)
+        self.eval_tiles = None if tiles is None else tile_counts(tiles)
         self.val_metrics = LocalizationMetrics(mode=mode)
         self.test_metrics = LocalizationMetrics(mode=mode)
         self.skipped_batches = 0
