@@ -21,6 +21,12 @@ def test_groups_ignore_seed_and_bookkeeping() -> None:
     assert [g.members for g in groups] == [[0, 1, 3], [2], [4]]
     assert [g.label for g in groups] == ["loss.name=pdl pd=true", "loss.name=mse pd=true", "loss.name=mse pd=false"]
     assert group_runs([_cfg(1), _cfg(2)])[0].label == "all runs"
+    # where a run writes never splits a group; a loss's own options follow its name
+    a, b = _cfg(1), _cfg(2)
+    a["trainer"], b["trainer"] = {"default_root_dir": "/r/0"}, {"default_root_dir": "/r/1"}
+    b["loss"] = {"name": "mse", "scale": 2.0}
+    a["loss"]["w_obj"] = 1.0
+    assert [g.label for g in group_runs([a, b])] == ["loss.name=pdl", "loss.name=mse"]
 
 
 def test_flatten_keeps_lists() -> None:

@@ -17,29 +17,41 @@ FAST = ["trainer.max_epochs=1", "trainer.limit_train_batches=1", "trainer.limit_
 def test_multirun_grid_and_report(tiny_data, tmp_path) -> None:
     sweep = tmp_path / "multirun"
     args = [
-        "-m", "encoder=resnet18", "loss=pdl,mse", "pd=true,false",
+        "-m", "encoder=resnet18", "loss=pdl,mse", "pd=true", "seed=1,2",
         *tiny_overrides(tiny_data, sweep / "x"), *FAST, f"hydra.sweep.dir={sweep}",
     ]
     result = run_script("train.py", args)
     assert result.returncode == 0, result.stderr[-3000:]
     runs = find_runs(sweep)
     assert len(runs) == 4
-    assert {(r.get("loss"), r.get("pd")) for r in runs} == {("pdl", True), ("pdl", False), ("mse", True), ("mse", False)}
+    assert {(r.get("loss"), r.get("seed")) for r in runs} == {("pdl", 1), ("pdl", 2), ("mse", 1), ("mse", 2)}
     assert all(r.get("status") == "finished" and r.get("sweep") == "multirun" for r in runs)
     assert all(Path(r.record["best_ckpt"]).is_file() for r in runs)
+    assert all((r.path / "test_frames.npz").is_file() for r in runs)
 
-    report = run_script("runs.py", ["report", str(sweep), "--out", str(tmp_path / "report")])
+    report = run_script("runs.py", ["report", str(sweep), "--out", str(tmp_path / "report"),
+                                    "--against", "loss=pdl", "--n-boot", "50"])
     assert report.returncode == 0, report.stderr
+    rows = list(csv.DictReader((tmp_path / "report" / "ablation.csv").open()))
+    assert len(rows) == 2 and {r["Loss"] for r in rows} == {"PDL", "MSE"}  # seeds grouped
+    for row in rows:
+        values = [r.metrics["lmap"] for r in runs if r.get("loss").upper() == row["Loss"]]
+        assert row["n_seeds"] == "2"
+        assert abs(float(row["lmap_mean"]) - sum(values) / 2) < 1e-3
+        assert abs(float(row["lmap_std"]) - abs(values[0] - values[1]) / 2**0.5) < 1e-3
+        assert float(row["lmap_ci_low"]) <= float(row["lmap_mean"]) <= float(row["lmap_ci_high"])
+        assert {"ap@5_mean", "ap@10_mean", "f1@5_mean", "mae_mean"} <= set(row)
+    mse, pdl = sorted(rows, key=lambda r: r["Loss"])
+    assert pdl["d_lmap"] == "0.0000" and mse["d_lmap"] != ""
+    assert abs(float(mse["d_lmap"]) - (float(mse["lmap_mean"]) - float(pdl["lmap_mean"]))) < 1e-3
     md = (tmp_path / "report" / "ablation.md").read_text()
-    assert md.count("| resnet18 |") == 4
-    rows = list(csv.reader((tmp_path / "report" / "ablation.csv").open()))
-    assert rows[0][:3] == ["Encoder", "Loss", "PD"] and len(rows) == 5
-    by_key = {(r[1], r[2]): float(r[3]) for r in rows[1:]}
-    for run in runs:  # the table holds each run's test L-mAP
-        key = (run.get("loss").upper(), "yes" if run.get("pd") else "no")
-        assert abs(by_key[key] - run.metrics["lmap"]) < 1e-3
+    assert md.count("(n=2)") >= 2 and "reference" in md
+    assert (tmp_path / "report" / "table4.md").read_text().count("| resnet18 |") == 2
     png = (tmp_path / "report" / "lap_curves.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
+
+    bad = run_script("runs.py", ["report", str(sweep), "--out", str(tmp_path / "r2"), "--against", "loss=focal"])
+    assert bad.returncode == 2 and "matches no row" in bad.stderr
 
     listing = run_script("runs.py", [str(sweep), "loss=mse", "--sort", "test_lmap"])
     assert listing.returncode == 0 and "2 runs" in listing.stdout

@@ -6,7 +6,8 @@
     python src/runs.py report loss=pdl data=synthetic --out reports/pdl
 
 Filters are ``key=value`` on the run record (data, encoder, loss, pd, stem, status, sweep,
-tags, ...). A report writes ablation.md, ablation.csv and lap_curves.png.
+tags, ...). A report groups the runs by configuration minus seed and writes ablation.md /
+ablation.csv (mean, std and 95 % interval per row), table4.md and lap_curves.png.
 
 The command line uses argparse, not Hydra: its ``key=value`` filters name fields of the run
 records, not options of a config, and it reads the logs without starting a run of its own.
@@ -41,6 +42,10 @@ def parse(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--ascending", action="store_true", help="sort ascending")
     parser.add_argument("--limit", type=int, default=None, help="show at most this many runs")
     parser.add_argument("--out", default=None, help="report directory (default: <DIR>/report or reports/latest)")
+    parser.add_argument("--against", default=None,
+                        help="report: the reference row, as config key=value pairs (e.g. 'loss=pdl pd=true'); "
+                             "every other row gets its paired L-mAP difference with a bootstrap interval")
+    parser.add_argument("--n-boot", type=int, default=1000, help="report: bootstrap replicates (default 1000)")
     return parser.parse_args(argv)
 
 
@@ -62,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
         console = Console()
         if report:
             out = Path(ns.out) if ns.out else (root / "report" if root != Path(ns.logs) else Path("reports/latest"))
-            paths = write_report(runs, out)
+            paths = write_report(runs, out, against=ns.against, n_boot=ns.n_boot)
             console.print(paths["markdown"].read_text())
             for kind, path in paths.items():
                 console.print(f"{kind}: {path}")

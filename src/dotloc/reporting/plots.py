@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -47,6 +47,43 @@ def plot_lap_curves(
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(path)
+    return path
+
+
+def plot_lap_bands(
+    groups: Mapping[str, Sequence[Mapping[str | int | float, float]]],
+    path: str | os.PathLike,
+    title: str = "L-AP vs distance threshold (mean over seeds, band: min..max)",
+) -> Path:
+    """One mean L-AP curve per group (label -> the curves of its seeds), with a band from the
+    lowest to the highest seed at each threshold; a group of one seed is a plain line."""
+    from matplotlib.figure import Figure  # speed: matplotlib loads only when a plot is drawn
+
+    fig = Figure(figsize=(6.4, 4.0), dpi=120)
+    ax = fig.add_subplot()
+    for label, curves in groups.items():
+        curves = [c for c in curves if c]
+        if not curves:
+            continue
+        taus = sorted(float(t) for t in curves[0])
+        values = np.array([[float(c[_key(c, t)]) for t in taus] for c in curves])
+        mean = values.mean(axis=0)
+        (line,) = ax.plot(taus, mean, marker="o", markersize=3,
+                          label=f"{label} (L-mAP {mean.mean():.1f}, n={len(curves)})")
+        if len(curves) > 1:
+            ax.fill_between(taus, values.min(axis=0), values.max(axis=0), color=line.get_color(), alpha=0.2)
+    ax.set_xlabel("distance threshold τ (px)")
+    ax.set_ylabel("L-AP (%)")
+    ax.set_ylim(0, 100)
+    ax.set_xlim(left=0)
+    ax.grid(alpha=0.3)
+    ax.set_title(title, fontsize=9)
+    if groups:
+        ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
     return path
 
 

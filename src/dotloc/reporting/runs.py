@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 import os
 import warnings
 from collections.abc import Callable, Iterable, Sequence
@@ -17,9 +18,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 from dotloc.errors import ConfigError
+from dotloc.evaluation.bootstrap import lmap_interval, paired_difference
+from dotloc.evaluation.frames_file import frames_file_name, read_frames
 from dotloc.evaluation.scores import SEQUENCE_THRESHOLDS, lookup, reported_keys
-from dotloc.reporting.plots import plot_lap_curves  # matplotlib is imported when it draws
+from dotloc.reporting.plots import plot_lap_bands  # matplotlib loads when drawing
+from dotloc.reporting.seed_groups import SeedSummary, group_runs, matches, summarise
 
 #: The listing's name of the test L-mAP (``lmap`` in metrics.json).
 TEST_LMAP = "test_lmap"
@@ -71,6 +77,23 @@ class Run:
                     return path
         found = sorted((self.path / "checkpoints").glob("best-*.ckpt")) or sorted((self.path / "checkpoints").glob("last*.ckpt"))
         return found[-1] if found else None
+
+    @property
+    def config(self) -> dict[str, Any]:
+        """The run's resolved config (``config.yaml``), {} when the record has none."""
+        path = self.path / "config.yaml"
+        if not path.is_file():
+            return {}
+        try:
+            value = yaml.safe_load(path.read_text(encoding="utf-8"))
+        except (OSError, yaml.YAMLError) as err:
+            raise ConfigError(f"{path} cannot be read as YAML ({err}); fix or remove the file.") from None
+        return value if isinstance(value, dict) else {}
+
+    def frames(self, stage: str = "test") -> list | None:
+        """The test frames (GT and predictions) the run recorded, or None if it has none."""
+        path = self.path / frames_file_name(stage)
+        return read_frames(path) if path.is_file() else None
 
     @property
     def ap_curve(self) -> dict[str, float]:
@@ -241,27 +264,169 @@ def csv_table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
     return buffer.getvalue()
 
 
-def write_report(runs: Sequence[Run], out_dir: str | os.PathLike) -> dict[str, Path]:
-    """Write ``ablation.md``, ``ablation.csv`` (:func:`ablation_table` of the reported metrics)
-    and ``lap_curves.png`` for ``runs`` into ``out_dir``."""
+SEED_HEADER = ("Encoder", "Loss", "PD", "Data", "Config", "n_seeds")
+
+
+@dataclass
+class SeedRow:
+    """One configuration (minus seed): its runs and each metric's summary over seeds."""
+
+    label: str
+    runs: list[Run]
+    stats: dict[str, SeedSummary]
+    vs: dict[str, float] | None = None  # the paired L-mAP difference against the reference row
+
+    def head(self) -> list[Any]:
+        r = self.runs[0]
+        return [r.get("encoder"), str(r.get("loss")).upper(), "yes" if r.get("pd") else "no",
+                r.get("data"), self.label, len(self.runs)]
+
+
+def _cluster(labels: list[str]) -> list[str]:
+    # the columns before Config already say encoder, loss, PD and data
+    shown = ("encoder.", "loss.name", "pd", "model.stem", "data.dataset")
+    out = []
+    for label in labels:
+        parts = [p for p in label.split() if not p.lstrip("~").startswith(shown)]
+        out.append(" ".join(parts) if parts else "-")
+    return out
+
+
+def seed_rows(
+    runs: Sequence[Run], metrics: Sequence[str] | None = None, against: str | None = None,
+    level: float = 0.95, n_boot: int = 1000,
+) -> list[SeedRow]:
+    """Runs grouped by configuration minus seed (:mod:`dotloc.reporting.seed_groups`), each
+    metric's mean, std and t interval over seeds; with one seed, L-mAP's interval is a
+    bootstrap over the run's recorded test images (``test_frames.npz``) instead.
+
+    ``against`` (``'loss=pdl pd=true'``) names the reference row: every other row gets the
+    paired bootstrap difference of its L-mAP to it, over test images pooled across seeds
+    (:func:`dotloc.evaluation.bootstrap.paired_difference`); both rows need recorded frames.
+    """
+    metrics = tuple(reported_keys() if metrics is None else metrics)
+    groups = group_runs([r.config or dict(r.record) for r in runs])
+    labels = _cluster([g.label for g in groups])
+    rows = []
+    for g, label in zip(groups, labels, strict=True):
+        members = [runs[i] for i in g.members]
+        stats = {}
+        for m in metrics:
+            values = [r.get(m) for r in members]
+            stats[m] = summarise([float(v) for v in values if v is not None], level)
+        lmap_key = next((m for m in metrics if m in ("lmap", TEST_LMAP)), None)
+        if lmap_key and len(members) == 1 and (frames := members[0].frames()) is not None:
+            ci = lmap_interval(frames, n_boot=n_boot, level=level, mode=_mode(members[0]))
+            s = stats[lmap_key]
+            stats[lmap_key] = SeedSummary(s.mean, s.std, ci.low, ci.high, s.n)
+        rows.append(SeedRow(label, members, stats))
+    if against:
+        _compare(rows, groups, against, level, n_boot)
+    return rows
+
+
+def _mode(run: Run) -> str:
+    return str(((run.config.get("evaluation") or {}).get("mode")) or "toolkit")
+
+
+def _compare(rows: list[SeedRow], groups, against: str, level: float, n_boot: int) -> None:
+    chosen = [row for row, g in zip(rows, groups, strict=True) if matches(g.config, against)]
+    if len(chosen) != 1:
+        found = "no row" if not chosen else f"{len(chosen)} rows ({'; '.join(r.label for r in chosen)})"
+        raise ConfigError(
+            f"--against {against!r} matches {found}; give key=value pairs of the config "
+            f"(as in config.yaml, e.g. 'loss=pdl pd=true') that pick exactly one row."
+        )
+    ref = chosen[0]
+    ref_frames = [r.frames() for r in ref.runs]
+    if any(f is None for f in ref_frames):
+        raise ConfigError(f"--against: the reference row {ref.label!r} has runs without test_frames.npz; "
+                          "rerun their tests (or eval.py) to record them.")
+    for row in rows:
+        if row is ref:
+            continue
+        frames = [r.frames() for r in row.runs]
+        if any(f is None for f in frames):
+            row.vs = {"d_lmap": math.nan, "d_lmap_ci_low": math.nan, "d_lmap_ci_high": math.nan}
+            continue
+        d = paired_difference(frames, ref_frames, level=level, n_boot=n_boot, mode=_mode(row.runs[0]))
+        row.vs = {"d_lmap": d.estimate, "d_lmap_ci_low": d.low, "d_lmap_ci_high": d.high,
+                  "significant": bool(d.low > 0 or d.high < 0)}
+    ref.vs = {"d_lmap": 0.0, "d_lmap_ci_low": 0.0, "d_lmap_ci_high": 0.0, "reference": True}
+
+
+def seed_tables(rows: Sequence[SeedRow], metrics: Sequence[str] | None = None) -> tuple[str, str]:
+    """(markdown, CSV) of :func:`seed_rows`: ``58.0 ± 2.1 (n=3)`` cells in markdown; in CSV
+    ``<metric>_mean``, ``_std``, ``_ci_low``, ``_ci_high`` per metric and ``n_seeds``."""
+    metrics = tuple(reported_keys() if metrics is None else metrics)
+    compare = any(r.vs for r in rows)
+    md_head = [*SEED_HEADER, *(column_name(m) for m in metrics)] + (["Δ L-mAP vs reference"] if compare else [])
+    lines = ["| " + " | ".join(md_head) + " |", "|" + "|".join("---" for _ in md_head) + "|"]
+    buffer = io.StringIO()
+    writer = csv.writer(buffer)
+    csv_head = list(SEED_HEADER) + [f"{m}_{k}" for m in metrics for k in ("mean", "std", "ci_low", "ci_high")]
+    if compare:
+        csv_head += ["d_lmap", "d_lmap_ci_low", "d_lmap_ci_high", "significant"]
+    writer.writerow(csv_head)
+    for row in rows:
+        cells = [_fmt(v) if not isinstance(v, str) else v for v in row.head()]
+        cells += [row.stats[m].text(3 if m.startswith(("f1", "precision", "recall")) else 1) for m in metrics]
+        values: list[Any] = list(row.head())
+        for m in metrics:
+            s = row.stats[m]
+            values += [_num(s.mean), _num(s.std), _num(s.ci_low), _num(s.ci_high)]
+        if compare:
+            vs = row.vs or {}
+            if vs.get("reference"):
+                cells.append("reference")
+            elif vs and math.isfinite(vs["d_lmap"]):
+                star = " *" if vs.get("significant") else ""
+                cells.append(f"{vs['d_lmap']:+.1f} [{vs['d_lmap_ci_low']:+.1f}, {vs['d_lmap_ci_high']:+.1f}]{star}")
+            else:
+                cells.append("-")
+            values += [_num(vs.get("d_lmap")), _num(vs.get("d_lmap_ci_low")), _num(vs.get("d_lmap_ci_high")),
+                       vs.get("significant", "")]
+        lines.append("| " + " | ".join(str(c) for c in cells) + " |")
+        writer.writerow(values)
+    note = ("\nIntervals: 95 % t interval of the mean over seeds; with one seed, a bootstrap over test "
+            "sequences (frames when fewer than 10). Δ: paired bootstrap over test images pooled "
+            "across seeds; * the interval excludes 0.\n")
+    return "\n".join(lines) + "\n" + note, buffer.getvalue()
+
+
+def _num(value: Any) -> str:
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return ""
+    return f"{value:.4f}" if isinstance(value, float) else str(value)
+
+
+def write_report(
+    runs: Sequence[Run], out_dir: str | os.PathLike, against: str | None = None, n_boot: int = 1000
+) -> dict[str, Path]:
+    """Write ``ablation.md`` / ``ablation.csv`` (runs grouped by configuration minus seed, with
+    intervals: :func:`seed_rows`), ``table4.md`` (the paper's encoder x loss x PD layout, seeds
+    averaged: :func:`ablation_table`) and ``lap_curves.png`` (mean L-AP per row with a band over
+    seeds) for ``runs`` into ``out_dir``."""
     if not runs:
         raise ConfigError("No runs to report on: check the directory or the filters.")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    header, rows = ablation_table(runs)
+    rows = seed_rows(runs, against=against, n_boot=n_boot)
+    md, table_csv = seed_tables(rows)
     links = [f"- {r.label} ({r.get('data')}): {r.record['wandb_url']}" for r in runs if r.record.get("wandb_url")]
-    md = markdown_table(header, rows)
     if links:
         md += "\nW&B runs:\n" + "\n".join(links) + "\n"
-    paths = {"markdown": out / "ablation.md", "csv": out / "ablation.csv", "plot": out / "lap_curves.png"}
+    paths = {"markdown": out / "ablation.md", "csv": out / "ablation.csv", "table4": out / "table4.md",
+             "plot": out / "lap_curves.png"}
     paths["markdown"].write_text(md)
-    paths["csv"].write_text(csv_table(header, rows))
-    curves = {}
-    for r in runs:
-        if r.ap_curve:
-            label = f"{r.label} [{r.get('data')}]"
-            while label in curves:
-                label += "'"
-            curves[label] = r.ap_curve
-    plot_lap_curves(curves, paths["plot"], title="L-AP vs distance threshold (test)")
+    paths["csv"].write_text(table_csv)
+    header, t4 = ablation_table(runs)
+    paths["table4"].write_text(markdown_table(header, t4))
+    bands = {}
+    for row in rows:
+        name = " ".join(str(v) for v in row.head()[:4]) + ("" if row.label in ("-", "all runs") else f" {row.label}")
+        while name in bands:
+            name += "'"
+        bands[name] = [r.ap_curve for r in row.runs if r.ap_curve]
+    plot_lap_bands(bands, paths["plot"])
     return paths

@@ -49,7 +49,13 @@ def flatten(cfg: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
+#: Last parts of keys that name where a run writes (they differ between any two runs).
+IGNORED_LEAVES: tuple[str, ...] = ("dirpath", "default_root_dir", "run_dir", "save_dir", "output_dir", "log_dir")
+
+
 def _ignored(key: str) -> bool:
+    if key.rsplit(".", 1)[-1] in IGNORED_LEAVES:
+        return True
     return any(key.startswith(i) if i.endswith(".") else key == i for i in IGNORED)
 
 
@@ -76,10 +82,12 @@ class Group:
 
 
 def group_runs(configs: Sequence[Mapping[str, Any]]) -> list[Group]:
-    """Group run configs (nested, as in ``config.yaml``) by everything but seed and bookkeeping.
+    """Group run configs (nested, as in ``config.yaml``) by everything but seed and bookkeeping
+    (:data:`IGNORED`, and keys ending in :data:`IGNORED_LEAVES`).
 
     Groups keep the order of their first run. Each label lists ``key=value`` for the keys that
-    differ between groups (``"all runs"`` when there is one group)."""
+    differ between groups (``~key``: unset in this group; the options of a group picked by
+    ``<node>.name`` are left to the name), ``"all runs"`` when there is one group."""
     groups: dict[tuple, Group] = {}
     for i, cfg in enumerate(configs):
         flat = {k: v for k, v in flatten(cfg).items() if not _ignored(k)}
@@ -88,6 +96,9 @@ def group_runs(configs: Sequence[Mapping[str, Any]]) -> list[Group]:
     out = list(groups.values())
     keys = sorted({k for g in out for k in g.config})
     varying = [k for k in keys if len({_text(g.config.get(k, "<unset>")) for g in out}) > 1]
+    # a group chosen by name (loss.name=mse) brings its own options: label it by the name only
+    named = {k[: -len(".name")] for k in varying if k.endswith(".name")}
+    varying = [k for k in varying if k.endswith(".name") or k.rsplit(".", 1)[0] not in named]
     for g in out:
         parts = [f"{k}={_text(g.config[k])}" if k in g.config else f"~{k}" for k in varying]
         g.label = " ".join(parts) if parts else "all runs"
@@ -105,6 +116,8 @@ def matches(config: Mapping[str, Any], selector: str) -> bool:
         key, sep, value = pair.partition("=")
         if not sep or not key:
             raise ConfigError(f"Reference row selector {selector!r}: {pair!r} is not key=value.")
+        if key not in flat and f"{key}.name" in flat:  # loss=pdl means loss.name=pdl
+            key = f"{key}.name"
         if key not in flat or _text(flat[key]).lower() != value.strip("'\"").lower():
             return False
     return True
