@@ -35,6 +35,21 @@ def warmup_threshold(epoch: int, start: float = 0.1, epochs: float = 25.0, final
     return min(start + epoch / epochs, final)
 
 
+MATCH_OFFSETS = ("corner", "center")
+
+
+def resolve_match_offset(match_offset: str | None, point_offset: float | None, factor: int) -> float:
+    """The offset L_obj adds to a cell's corner: 0 for ``corner``, f / 2 for ``center``, or
+    ``point_offset`` itself (default 0, the authors')."""
+    if match_offset is None:
+        return 0.0 if point_offset is None else float(point_offset)
+    if point_offset is not None:
+        raise ConfigError("loss.match_offset and loss.point_offset both set: give one of the two.")
+    if match_offset not in MATCH_OFFSETS:
+        raise ConfigError(f"loss.match_offset={match_offset!r}: choose corner (the authors') or center.")
+    return 0.0 if match_offset == "corner" else factor / 2.0
+
+
 class PDLLoss(nn.Module):
     """PDL loss over the deep-supervision outputs of :class:`~dotloc.models.DotNet`.
 
@@ -49,6 +64,13 @@ class PDLLoss(nn.Module):
         warmup: (start, epochs, final) of the extraction threshold schedule.
         kernel: peak max-pool window.
         point_offset: added to extracted coordinates (0 as in the authors' code).
+        match_offset: where L_obj places a peak of cell (row, col) when matching it to heads:
+            ``"corner"`` (col * f, row * f; the authors' code and the paper configs) or
+            ``"center"`` (col * f + f / 2: the middle of the cell the Gaussian target of a
+            head at x is drawn on, ``floor(x / f)``, with pixel coordinates continuous, pixel i
+            spanning [i, i + 1)). At f = 4 a head's own target cell is more than 2.5 px from
+            its corner for most float labels, so corner matching pushes peaks toward the cell
+            whose corner is nearest. Sets ``point_offset``; give one of the two.
         offset_weight: weight of the offset head's L1 term (:mod:`dotloc.losses.offset`); 0 (the
             paper) leaves it out.
         subpixel: the targets are sub-pixel (:func:`dotloc.targets.gaussian_targets`), which
@@ -72,11 +94,13 @@ class PDLLoss(nn.Module):
         match_score: float = 0.5,
         warmup: Sequence[float] = (0.1, 25.0, 0.2),
         kernel: int = 3,
-        point_offset: float = 0.0,
+        point_offset: float | None = None,
         offset_weight: float = 0.0,
         subpixel: bool = False,
+        match_offset: str | None = None,
     ) -> None:
         super().__init__()
+        point_offset = resolve_match_offset(match_offset, point_offset, factor)
         self.factor = factor
         self.w_neg, self.w_obj, self.w_reg = w_neg, w_obj, w_reg
         self.head_weights = tuple(float(w) for w in head_weights)
