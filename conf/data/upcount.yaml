@@ -30,6 +30,7 @@ augment:
   enabled: true
   hflip_p: 0.5
   vflip_p: 0.5
+  flip_mode: independent     # independent h / v flips | authors (A.Flip() of albumentations 1.x: one of h, v, both, p hflip_p)
   quarter_turn_p: 0.25       # 90/270 deg; a 16:9 frame is fitted back (crop + black bars)
   rotate_p: 0.5
   rotate_limit: 30.0

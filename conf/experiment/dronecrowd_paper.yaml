@@ -12,6 +12,11 @@ experiment_name: dronecrowd_paper
 tags: [paper, dronecrowd]
 pd: true
 data:
+  augment:
+    # as the authors' code: A.Flip() (one of h / v / both, 50 % unflipped), no quarter turns
+    # (on a 16:9 frame a quarter turn leaves 43.75 % of the canvas black)
+    flip_mode: authors
+    quarter_turn_p: 0.0
   batch_size: 8
   train_every_nth: 4
 trainer:

@@ -45,6 +45,12 @@ CANVAS_FILLS = {"replicate": cv2.BORDER_REPLICATE, "black": cv2.BORDER_CONSTANT}
 AUTHORS_GAUSS_STD = (10**0.5 / 255, 50**0.5 / 255)
 
 
+#: ``independent``: horizontal and vertical flips each with their own p (25 % of samples
+#: unflipped at 0.5 / 0.5); ``authors``: albumentations 1.x's ``A.Flip()`` of the authors' code,
+#: with p = ``hflip_p``: one of horizontal, vertical or both, chosen uniformly (50 % unflipped).
+FLIP_MODES = ("independent", "authors")
+
+
 @dataclass(frozen=True)
 class AugmentConfig:
     """Probabilities and ranges of the training augmentation (defaults: the authors' + D4)."""
@@ -52,6 +58,7 @@ class AugmentConfig:
     enabled: bool = True
     hflip_p: float = 0.5
     vflip_p: float = 0.5
+    flip_mode: str = "independent"
     quarter_turn_p: float = 0.25
     rotate_p: float = 0.5
     rotate_limit: float = 30.0
@@ -84,6 +91,12 @@ class AugmentConfig:
             if field.name == "enabled":
                 if not isinstance(value, bool):
                     raise ConfigError(f"data.augment.enabled: must be true or false, got {value!r}")
+                continue
+            if field.name == "flip_mode":
+                if value not in FLIP_MODES:
+                    raise ConfigError(
+                        f"data.augment.flip_mode: got {value!r}; choose one of {list(FLIP_MODES)}"
+                    )
                 continue
             if field.name == "canvas_fill":
                 if value not in CANVAS_FILLS:
@@ -258,6 +271,14 @@ class RandomCanvas(A.DualTransform):
         return ("min_fraction", "fill")
 
 
+def flips(config: AugmentConfig) -> list:
+    """The flip transforms of ``config.flip_mode`` (see :data:`FLIP_MODES`)."""
+    if config.flip_mode == "authors":
+        both = A.Sequential([A.HorizontalFlip(p=1.0), A.VerticalFlip(p=1.0)], p=1.0)
+        return [A.OneOf([A.HorizontalFlip(p=1.0), A.VerticalFlip(p=1.0), both], p=config.hflip_p)]
+    return [A.HorizontalFlip(p=config.hflip_p), A.VerticalFlip(p=config.vflip_p)]
+
+
 def build_augmentation(
     config: AugmentConfig, image_size: tuple[int, int], random_crop: bool = False
 ) -> A.Compose | None:
@@ -275,8 +296,7 @@ def build_augmentation(
     if not config.enabled:
         return A.Compose([crop], keypoint_params=keypoints) if random_crop else None
     transforms = [
-        A.HorizontalFlip(p=config.hflip_p),
-        A.VerticalFlip(p=config.vflip_p),
+        *flips(config),
         QuarterTurn(p=config.quarter_turn_p),
         A.Rotate(
             limit=config.rotate_limit,
