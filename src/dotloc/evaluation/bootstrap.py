@@ -109,6 +109,14 @@ def weighted_lmap(ranked: RankedMatches, frame_weights: np.ndarray) -> np.ndarra
     return aps.mean(axis=1)
 
 
+def _unit_index(ranked: RankedMatches, unit: str, keys: list[object] | None = None) -> tuple[list[object], np.ndarray]:
+    """The resampling units of all given frames (sorted) and the unit of each evaluated frame."""
+    if keys is None:
+        keys = sorted(set(_unit_keys(list(ranked.frames), unit)), key=str)
+    index = {k: i for i, k in enumerate(keys)}
+    return keys, np.array([index[k] for k in _unit_keys(list(ranked.evaluated), unit)], dtype=np.int64)
+
+
 def _draws(n_units: int, n_boot: int, rng: np.random.Generator) -> np.ndarray:
     """(n_boot, n_units) counts: how often each unit is drawn in each replicate."""
     picks = rng.integers(0, n_units, size=(n_boot, n_units))
@@ -148,9 +156,7 @@ def lmap_interval(
     frames = list(frames)
     ranked = rank_matches(frames, thresholds, mode, relative)
     chosen = choose_unit(list(ranked.frames), unit)
-    all_keys = sorted(set(_unit_keys(list(ranked.frames), chosen)), key=str)
-    index = {k: i for i, k in enumerate(all_keys)}
-    unit_of_frame = np.array([index[k] for k in _unit_keys(list(ranked.evaluated), chosen)], dtype=np.int64)
+    all_keys, unit_of_frame = _unit_index(ranked, chosen)
     estimate = float(weighted_lmap(ranked, np.ones((1, len(ranked.evaluated))))[0])
     counts = _draws(len(all_keys), int(n_boot), np.random.default_rng(seed))
     values = _replicates(ranked, unit_of_frame, counts)
@@ -188,14 +194,13 @@ def paired_difference(
             "one test split (same dataset, split and styles)."
         )
     chosen = choose_unit(list(ranked[0].frames), unit)
-    all_keys = sorted(set(_unit_keys(list(ranked[0].frames), chosen)), key=str)
-    index = {k: i for i, k in enumerate(all_keys)}
+    all_keys, _ = _unit_index(ranked[0], chosen)
     counts = _draws(len(all_keys), int(n_boot), np.random.default_rng(seed))
     ones = np.ones((1, len(all_keys)))
     side = np.zeros((2, n_boot))
     point = np.zeros(2)
     for i, r in enumerate(ranked):
-        unit_of_frame = np.array([index[k] for k in _unit_keys(list(r.evaluated), chosen)], dtype=np.int64)
+        _, unit_of_frame = _unit_index(r, chosen, all_keys)
         s, n = (0, len(runs_a)) if i < len(runs_a) else (1, len(runs_b))
         side[s] += _replicates(r, unit_of_frame, counts) / n
         point[s] += _replicates(r, unit_of_frame, ones)[0] / n
