@@ -1,8 +1,8 @@
 # @package _global_
 # The main job on a new machine: generates the synthetic drone-crowd set if needed (about
 # 15 s), trains a small Dot + PD model on the CPU and tests its best checkpoint, all in about
-# 13.5 minutes on 2 cores (README: test L-mAP 58.0). Random encoder initialisation, so it
-# needs no download.
+# 13.5 minutes on 2 cores (README Quickstart has its scores and their records). Random encoder
+# initialisation, so it needs no download.
 #   python src/train.py experiment=quickstart
 defaults:
   - override /data: synthetic
