@@ -54,6 +54,7 @@ from dotloc.data.synthetic.mirror import (
 )
 from dotloc.data.synthetic.sensor import SensorStyle, apply_sensor, sample_style
 from dotloc.data.synthetic.world import World, build_world
+from dotloc.errors import ConfigError
 
 SPLITS = ("train", "val", "test")
 HELD_OUT_SPLIT = "test_held_out"
@@ -393,8 +394,6 @@ def render_sequence(
     """Yield the frames of sequence ``index`` (1-based); ``n_frames`` overrides its length."""
     plans = plan_sequences(config)
     if not 1 <= index <= len(plans):
-        from dotloc.errors import ConfigError
-
         raise ConfigError(f"synthetic dataset: sequence index {index} is outside 1..{len(plans)}")
     plan = plans[index - 1]
     if n_frames is not None:

@@ -29,6 +29,7 @@ import cv2
 import numpy as np
 
 from dotloc.data.synthetic import drawing as D
+from dotloc.data.synthetic.distractors import scatter_distractors
 from dotloc.data.synthetic.textures import GROUND_FAMILIES, GROUND_TEXTURES
 
 KINDS = ("park", "plaza", "street", "parking")
@@ -783,8 +784,6 @@ def build_world(
     distractors). ``flat=True`` keeps only the ground, its markings and spots (no objects,
     shadows, occluders or distractors).
     """
-    from dotloc.data.synthetic.distractors import scatter_distractors
-
     if kind is None:
         kind = str(rng.choice(KINDS, p=[0.3, 0.3, 0.25, 0.15]))
     builder = _Builder(rng, size, px_per_m, kind, flat, ground, lighting)
