@@ -27,6 +27,10 @@ def test_groups_ignore_seed_and_bookkeeping() -> None:
     b["loss"] = {"name": "mse", "scale": 2.0}
     a["loss"]["w_obj"] = 1.0
     assert [g.label for g in group_runs([a, b])] == ["loss.name=pdl", "loss.name=mse"]
+    # an option older runs lack splits them, unless told to ignore it
+    new = {**_cfg(3), "data": {"num_workers": 0, "train_crop": [512, 256], "test_styles": "in_style"}}
+    assert len(group_runs([_cfg(1), new])) == 2
+    assert len(group_runs([_cfg(1), new], ignore=["data.test_styles"])) == 1
 
 
 def test_flatten_keeps_lists() -> None:

@@ -40,7 +40,8 @@ def test_multirun_grid_and_report(tiny_data, tmp_path) -> None:
         assert abs(float(row["lmap_mean"]) - sum(values) / 2) < 1e-3
         assert abs(float(row["lmap_std"]) - abs(values[0] - values[1]) / 2**0.5) < 1e-3
         assert float(row["lmap_ci_low"]) <= float(row["lmap_mean"]) <= float(row["lmap_ci_high"])
-        assert {"ap@5_mean", "ap@10_mean", "f1@5_mean", "mae_mean"} <= set(row)
+        assert {"ap@5_mean", "ap@10_mean", "f1@5_mean", "mae_mean", "val_std_last10_mean", "epochs_to_90_mean"} <= set(row)
+        assert float(row["epochs_to_90_mean"]) == 1.0  # one epoch trained
     mse, pdl = sorted(rows, key=lambda r: r["Loss"])
     assert pdl["d_lmap"] == "0.0000" and mse["d_lmap"] != ""
     assert abs(float(mse["d_lmap"]) - (float(mse["lmap_mean"]) - float(pdl["lmap_mean"]))) < 1e-3

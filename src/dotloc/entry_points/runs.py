@@ -45,6 +45,9 @@ def parse(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--against", default=None,
                         help="report: the reference row, as config key=value pairs (e.g. 'loss=pdl pd=true'); "
                              "every other row gets its paired L-mAP difference with a bootstrap interval")
+    parser.add_argument("--ignore", action="append", default=[],
+                        help="report: a config key (or subtree) that must not split rows, e.g. an option "
+                             "that older runs lack; repeat for several")
     parser.add_argument("--n-boot", type=int, default=1000, help="report: bootstrap replicates (default 1000)")
     return parser.parse_args(argv)
 
@@ -67,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
         console = Console()
         if report:
             out = Path(ns.out) if ns.out else (root / "report" if root != Path(ns.logs) else Path("reports/latest"))
-            paths = write_report(runs, out, against=ns.against, n_boot=ns.n_boot)
+            paths = write_report(runs, out, against=ns.against, n_boot=ns.n_boot, ignore=ns.ignore)
             console.print(paths["markdown"].read_text())
             for kind, path in paths.items():
                 console.print(f"{kind}: {path}")

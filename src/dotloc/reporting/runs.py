@@ -26,7 +26,11 @@ from dotloc.evaluation.frames_file import frames_file_name, read_frames
 from dotloc.evaluation.scores import SEQUENCE_THRESHOLDS, lookup, reported_keys
 from dotloc.reporting.plots import plot_lap_bands  # matplotlib loads when drawing
 from dotloc.reporting.seed_groups import SeedSummary, group_runs, matches, summarise
+from dotloc.reporting.stability import curve_stats, read_epochs
 
+#: Validation-curve columns of the report: std of val L-mAP over the last 10 epochs, epochs to
+#: 90 % of the best (:mod:`dotloc.reporting.stability`).
+CURVE_KEYS = ("val_std_last10", "epochs_to_90")
 #: The listing's name of the test L-mAP (``lmap`` in metrics.json).
 TEST_LMAP = "test_lmap"
 #: The run listing's columns: the record, the test L-mAP and the paper's L-AP columns.
@@ -50,6 +54,10 @@ class Run:
         summary), else a record field, else a metrics.json entry."""
         if key == "path":
             return str(self.path)
+        if key in CURVE_KEYS:  # from epochs.jsonl (dotloc.reporting.stability)
+            path = self.path / "epochs.jsonl"
+            value = curve_stats(read_epochs(path), self.record.get("monitor") or "val/lmap")[key] if path.is_file() else None
+            return None if value is None or math.isnan(value) else value
         if key == TEST_LMAP:
             key = "lmap"
         test = self.record.get("test")
@@ -210,6 +218,8 @@ ABLATION_HEADER = ("Encoder", "Loss", "PD")
 
 def column_name(key: str) -> str:
     """A metric's column title: its registered label (``L-mAP``, ``F1@5``), ``L-AP@T``, or the key."""
+    if key in CURVE_KEYS:
+        return {"val_std_last10": "val std (last 10 ep.)", "epochs_to_90": "epochs to 90 %"}[key]
     found = lookup("lmap" if key == TEST_LMAP else key)
     if found is not None:
         return found.title()
@@ -294,7 +304,7 @@ def _cluster(labels: list[str]) -> list[str]:
 
 def seed_rows(
     runs: Sequence[Run], metrics: Sequence[str] | None = None, against: str | None = None,
-    level: float = 0.95, n_boot: int = 1000,
+    level: float = 0.95, n_boot: int = 1000, ignore: Sequence[str] = (),
 ) -> list[SeedRow]:
     """Runs grouped by configuration minus seed (:mod:`dotloc.reporting.seed_groups`), each
     metric's mean, std and t interval over seeds; with one seed, L-mAP's interval is a
@@ -303,9 +313,10 @@ def seed_rows(
     ``against`` (``'loss=pdl pd=true'``) names the reference row: every other row gets the
     paired bootstrap difference of its L-mAP to it, over test images pooled across seeds
     (:func:`dotloc.evaluation.bootstrap.paired_difference`); both rows need recorded frames.
+    ``ignore``: config keys that must not split rows (:func:`~dotloc.reporting.seed_groups.group_runs`).
     """
-    metrics = tuple(reported_keys() if metrics is None else metrics)
-    groups = group_runs([r.config or dict(r.record) for r in runs])
+    metrics = tuple(reported_keys() if metrics is None else metrics) + CURVE_KEYS
+    groups = group_runs([r.config or dict(r.record) for r in runs], ignore)
     labels = _cluster([g.label for g in groups])
     rows = []
     for g, label in zip(groups, labels, strict=True):
@@ -358,7 +369,7 @@ def _compare(rows: list[SeedRow], groups, against: str, level: float, n_boot: in
 def seed_tables(rows: Sequence[SeedRow], metrics: Sequence[str] | None = None) -> tuple[str, str]:
     """(markdown, CSV) of :func:`seed_rows`: ``58.0 ± 2.1 (n=3)`` cells in markdown; in CSV
     ``<metric>_mean``, ``_std``, ``_ci_low``, ``_ci_high`` per metric and ``n_seeds``."""
-    metrics = tuple(reported_keys() if metrics is None else metrics)
+    metrics = tuple(reported_keys() if metrics is None else metrics) + CURVE_KEYS
     compare = any(r.vs for r in rows)
     md_head = [*SEED_HEADER, *(column_name(m) for m in metrics)] + (["Δ L-mAP vs reference"] if compare else [])
     lines = ["| " + " | ".join(md_head) + " |", "|" + "|".join("---" for _ in md_head) + "|"]
@@ -401,7 +412,8 @@ def _num(value: Any) -> str:
 
 
 def write_report(
-    runs: Sequence[Run], out_dir: str | os.PathLike, against: str | None = None, n_boot: int = 1000
+    runs: Sequence[Run], out_dir: str | os.PathLike, against: str | None = None, n_boot: int = 1000,
+    ignore: Sequence[str] = (),
 ) -> dict[str, Path]:
     """Write ``ablation.md`` / ``ablation.csv`` (runs grouped by configuration minus seed, with
     intervals: :func:`seed_rows`), ``table4.md`` (the paper's encoder x loss x PD layout, seeds
@@ -411,7 +423,7 @@ def write_report(
         raise ConfigError("No runs to report on: check the directory or the filters.")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    rows = seed_rows(runs, against=against, n_boot=n_boot)
+    rows = seed_rows(runs, against=against, n_boot=n_boot, ignore=ignore)
     md, table_csv = seed_tables(rows)
     links = [f"- {r.label} ({r.get('data')}): {r.record['wandb_url']}" for r in runs if r.record.get("wandb_url")]
     if links:

@@ -30,6 +30,8 @@ IGNORED: tuple[str, ...] = (
     "tags",
     "resume",
     "data.num_workers",
+    "data.root",  # where this machine keeps the data set, not which one (data.dataset, data.synthetic)
+    "callbacks.model_checkpoint.",  # how checkpoints are written; the choice is monitor.*
     "callbacks.progress_bar.",
     "callbacks.progress_bar",
     "callbacks.prediction_samples.",
@@ -53,10 +55,10 @@ def flatten(cfg: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
 IGNORED_LEAVES: tuple[str, ...] = ("dirpath", "default_root_dir", "run_dir", "save_dir", "output_dir", "log_dir")
 
 
-def _ignored(key: str) -> bool:
+def _ignored(key: str, extra: Sequence[str] = ()) -> bool:
     if key.rsplit(".", 1)[-1] in IGNORED_LEAVES:
         return True
-    return any(key.startswith(i) if i.endswith(".") else key == i for i in IGNORED)
+    return any(key == i or key.startswith(i.rstrip(".") + ".") for i in (*IGNORED, *extra))
 
 
 def _text(value: Any) -> str:
@@ -81,26 +83,36 @@ class Group:
     label: str = ""
 
 
-def group_runs(configs: Sequence[Mapping[str, Any]]) -> list[Group]:
+def group_runs(configs: Sequence[Mapping[str, Any]], ignore: Sequence[str] = ()) -> list[Group]:
     """Group run configs (nested, as in ``config.yaml``) by everything but seed and bookkeeping
     (:data:`IGNORED`, and keys ending in :data:`IGNORED_LEAVES`).
 
     Groups keep the order of their first run. Each label lists ``key=value`` for the keys that
     differ between groups (``~key``: unset in this group; the options of a group picked by
-    ``<node>.name`` are left to the name), ``"all runs"`` when there is one group."""
+    ``<node>.name`` are left to the name), ``"all runs"`` when there is one group. ``ignore``
+    adds keys (or subtrees) that must not split groups, e.g. an option older runs lack."""
     groups: dict[tuple, Group] = {}
     for i, cfg in enumerate(configs):
-        flat = {k: v for k, v in flatten(cfg).items() if not _ignored(k)}
+        flat = {k: v for k, v in flatten(cfg).items() if not _ignored(k, ignore)}
         key = tuple(sorted((k, _text(v)) for k, v in flat.items()))
         groups.setdefault(key, Group(config=flat)).members.append(i)
     out = list(groups.values())
     keys = sorted({k for g in out for k in g.config})
     varying = [k for k in keys if len({_text(g.config.get(k, "<unset>")) for g in out}) > 1]
-    # a group chosen by name (loss.name=mse) brings its own options: label it by the name only
-    named = {k[: -len(".name")] for k in varying if k.endswith(".name")}
-    varying = [k for k in varying if k.endswith(".name") or k.rsplit(".", 1)[0] not in named]
+    # a node chosen by name (loss.name=mse) or class (callbacks.ema._target_) brings its own
+    # options: label it by that key only, shown as node=value, or ~node where a group lacks it
+    keyed = {k.rsplit(".", 1)[0]: k for k in varying if k.endswith((".name", "._target_"))}
+    varying = [k for k in varying if k in keyed.values() or k.rsplit(".", 1)[0] not in keyed]
     for g in out:
-        parts = [f"{k}={_text(g.config[k])}" if k in g.config else f"~{k}" for k in varying]
+        parts = []
+        for k in varying:
+            node = k.rsplit(".", 1)[0] if k in keyed.values() else k
+            if k not in g.config:
+                parts.append(f"~{node}")
+            elif k.endswith("._target_"):
+                parts.append(f"{node}={str(g.config[k]).rsplit('.', 1)[-1]}")
+            else:
+                parts.append(f"{k}={_text(g.config[k])}")
         g.label = " ".join(parts) if parts else "all runs"
     return out
 
