@@ -29,6 +29,10 @@ pd: true
 # A run directory (logs/train/runs/<date>_<time>) to resume from its checkpoints/last.ckpt
 # with the run's own saved config.
 resume: null
+# In a sweep with a fixed hydra.sweep.dir: a job whose directory already holds a finished run of
+# the same configuration is skipped (its test metrics are returned), so running a sweep again
+# completes the grid. A finished run of another configuration there is an error.
+skip_finished: false
 # Test the best checkpoint after fitting, on the training data's test split or, when
 # test_data is set (test_data=dronecrowd), on that dataset's.
 test: true

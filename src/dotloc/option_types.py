@@ -229,6 +229,7 @@ TRAIN: dict[str, Spec] = {
     **DATA,
     "seed": integer(example="42"),
     "test": boolean(),
+    "skip_finished": boolean(),
     "optimizer.lr": number(above=0, example="3e-4"),
     "optimizer.weight_decay": number(0, example="0.01"),
     "scheduler.eta_min": number(0, example="0.0"),

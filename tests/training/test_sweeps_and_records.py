@@ -140,3 +140,20 @@ def test_run_checkpoint_prefers_best_then_last(tmp_path) -> None:
     best.write_bytes(b"x")
     assert Run(run_dir, {"best_ckpt": moved}).checkpoint == best
     assert Run(tmp_path / "empty", {}).checkpoint is None
+
+
+def test_skip_finished_completes_a_sweep_without_retraining(tiny_data, tmp_path) -> None:
+    sweep = tmp_path / "grid"
+    args = ["-m", "loss=pdl", "seed=1", "skip_finished=true", *tiny_overrides(tiny_data, sweep / "x"), *FAST,
+            f"hydra.sweep.dir={sweep}"]
+    first = run_script("train.py", args)
+    assert first.returncode == 0, first.stderr[-3000:]
+    stamps = {p: p.stat().st_mtime_ns for p in sweep.glob("*/checkpoints/best-*.ckpt")}
+    assert len(stamps) == 1
+    again = run_script("train.py", args)  # the same grid again: the job is skipped
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert "finished already" in again.stdout + again.stderr
+    assert {p: p.stat().st_mtime_ns for p in sweep.glob("*/checkpoints/best-*.ckpt")} == stamps
+    other = run_script("train.py", ["-m", "loss=pdl", "seed=3", "skip_finished=true",
+                                    *tiny_overrides(tiny_data, sweep / "x"), *FAST, f"hydra.sweep.dir={sweep}"])
+    assert other.returncode == 2 and "another configuration" in other.stderr

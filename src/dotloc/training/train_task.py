@@ -23,13 +23,15 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 
 from dotloc.checkpoint import atomic_torch_save
 from dotloc.diskspace import naming_disk_full
-from dotloc.errors import ConfigError, DataError
+from dotloc.errors import ConfigError, DataError, RunDirError
+from dotloc.evaluation.metrics_file import METRICS_FILE
 from dotloc.models.reduction import mask_size_for
 from dotloc.option_types import check_config
+from dotloc.reporting.seed_groups import group_runs
 from dotloc.training.config import model_arguments, resolve_train_config
 from dotloc.training.csv_log import keep_csv_history
 from dotloc.training.module import DotModule
-from dotloc.training.records import CONFIG_FILE, RunRecord
+from dotloc.training.records import CONFIG_FILE, RunRecord, read_record
 from dotloc.training.run_dir import (
     RelocatedCheckpoints,
     check_new_run_dir,
@@ -253,12 +255,32 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     check_config(cfg, "train")
     cfg = resolve_train_config(cfg)
     run_dir = Path(cfg.paths.output_dir)
+    if cfg.get("skip_finished") and ckpt_path is None and (done := finished_run(cfg, run_dir)) is not None:
+        return done
     first = is_first_process()  # DDP workers share the first process's directory and lock
     with lock_run_dir(run_dir) if first else nullcontext(run_dir):
         if first and ckpt_path is None:
             check_new_run_dir(run_dir)
         with naming_disk_full(run_dir, hint=DISK_FULL_HINT):
             return _fit_and_test(cfg, run_dir, ckpt_path, first)
+
+
+def finished_run(cfg: DictConfig, run_dir: Path) -> dict[str, Any] | None:
+    """The test metrics of the finished run of this configuration in ``run_dir``, or None when
+    there is none (``skip_finished``); a finished run of another configuration is a RunDirError."""
+    record, metrics = run_dir / "run.json", run_dir / METRICS_FILE
+    if not record.is_file() or read_record(record).get("status") != "finished" or not metrics.is_file():
+        return None
+    saved = OmegaConf.to_container(OmegaConf.load(run_dir / CONFIG_FILE), resolve=False)
+    current = OmegaConf.to_container(cfg, resolve=True)  # as config.yaml is written
+    if len(group_runs([saved, current])) != 1 or saved.get("seed") != current.get("seed"):
+        raise RunDirError(
+            f"{run_dir} holds a finished run of another configuration (skip_finished=true): the "
+            f"sweep's grid changed under the same hydra.sweep.dir; give the new grid a directory "
+            f"of its own."
+        )
+    log.info("%s: finished already (skip_finished=true); not trained again", run_dir)
+    return read_record(metrics)
 
 
 def _fit_and_test(cfg: DictConfig, run_dir: Path, ckpt_path: Path | None, first: bool) -> dict[str, Any]:
