@@ -97,6 +97,7 @@ def _write_rows(path: Path, lines: list[list[str]], separators: list[str], crlf:
 @given(rows(), st.lists(SEPARATORS, min_size=1, max_size=3), st.booleans())
 @example([["1", "2"], ["1e300", "5"]], [" "], False)  # finite in float64, inf as float32
 @example([["3", "4"], [], ["5,", "6"], ["7"]], [" "], True)
+@example([["0.0", "0.0"], ["0.0", "0.0"]], [" "], False)  # a repeated point: kept, with a warning
 def test_label_rows_give_exactly_their_points_or_the_first_bad_line(
     tmp_path, lines, separators, crlf
 ) -> None:
@@ -114,6 +115,8 @@ def test_label_rows_give_exactly_their_points_or_the_first_bad_line(
         expected.append(values)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # e.g. an overflow to inf in the float32 cast
+        # repeated points are kept and warned about (tests/reliability/test_label_parsing.py)
+        warnings.filterwarnings("ignore", message=".*repeat the pixel of an earlier point", category=DataWarning)
         if bad_line is not None:
             with pytest.raises(DataError, match=rf"labels.txt, line {bad_line}: "):
                 read_points(path)
