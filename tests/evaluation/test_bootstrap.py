@@ -122,3 +122,15 @@ def test_errors() -> None:
         lmap_interval(frames, unit="image")
     with pytest.raises(DataError, match="same frames"):
         paired_difference([frames], [frames[:2]])
+
+
+@pytest.mark.parametrize("mode", ["toolkit", "strict"])
+def test_replicates_by_units_equal_frame_weights(mode: str) -> None:
+    from dotloc.evaluation.bootstrap import _replicates, _unit_index
+
+    frames = _random_frames(np.random.default_rng(5), n_seq=6)
+    ranked = rank_matches(frames, mode=mode)
+    keys, unit_of_frame = _unit_index(ranked, "sequence")
+    counts = np.random.default_rng(6).integers(0, 3, size=(300, len(keys))).astype(float)
+    expected = weighted_lmap(ranked, counts[:, unit_of_frame])
+    np.testing.assert_allclose(_replicates(ranked, unit_of_frame, counts), expected, atol=1e-9)

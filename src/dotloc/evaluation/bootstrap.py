@@ -30,8 +30,8 @@ Unit = Literal["auto", "sequence", "frame"]
 UNITS = ("auto", "sequence", "frame")
 #: With fewer sequences than this, ``unit="auto"`` resamples frames.
 MIN_SEQUENCES = 10
-#: Replicates scored at a time (bounds memory: chunk x detections float64 arrays).
-CHUNK = 64
+#: Replicates scored at a time (bounds memory: chunk x operating points float64 arrays).
+CHUNK = 128
 
 
 @dataclass(frozen=True)
@@ -124,11 +124,33 @@ def _draws(n_units: int, n_boot: int, rng: np.random.Generator) -> np.ndarray:
 
 
 def _replicates(ranked: RankedMatches, unit_of_frame: np.ndarray, counts: np.ndarray) -> np.ndarray:
-    out = np.empty(len(counts))
-    for start in range(0, len(counts), CHUNK):
-        block = counts[start : start + CHUNK]
-        out[start : start + CHUNK] = weighted_lmap(ranked, block[:, unit_of_frame])
-    return out
+    """L-mAP of each row of ``counts`` (R, U): how often each unit is drawn.
+
+    The cumulative TP and detection counts of a replicate are ``counts @ per-unit cumulative
+    counts``: one matrix product per threshold (BLAS) instead of a cumulative sum per replicate.
+    """
+    n_units = counts.shape[1]
+    det_unit = unit_of_frame[ranked.frame]  # (N,) unit of each ranked detection
+    n_det = len(det_unit)
+    n_gt = counts @ np.bincount(unit_of_frame, weights=ranked.n_gt_per_frame, minlength=n_units)
+    out = np.zeros(len(counts))
+    if n_det == 0:
+        return out
+    ends = ranked.block_ends if ranked.block_ends is not None else np.arange(n_det)
+    one_hot = np.zeros((n_det, n_units))
+    one_hot[np.arange(n_det), det_unit] = 1.0
+    total_u = np.cumsum(one_hot, axis=0)[ends]  # (E, U) detections of each unit up to each point
+    for t in range(len(ranked.keys)):
+        tp_u = np.cumsum(one_hot * ranked.tp[t][:, None], axis=0)[ends]  # (E, U)
+        for start in range(0, len(counts), CHUNK):
+            c = counts[start : start + CHUNK]
+            tp, total = c @ tp_u.T, c @ total_u.T  # (R, E)
+            precision = tp / np.maximum(1.0, total)
+            interpolated = np.maximum.accumulate(precision[:, ::-1], axis=1)[:, ::-1]
+            gained = np.diff(tp, axis=1, prepend=0.0)
+            ap = (gained * interpolated).sum(axis=1) / np.maximum(1.0, n_gt[start : start + CHUNK]) * 100.0
+            out[start : start + CHUNK] += ap
+    return out / len(ranked.keys)
 
 
 def _percentiles(values: np.ndarray, level: float) -> tuple[float, float]:
