@@ -98,6 +98,7 @@ def _write_rows(path: Path, lines: list[list[str]], separators: list[str], crlf:
 @example([["1", "2"], ["1e300", "5"]], [" "], False)  # finite in float64, inf as float32
 @example([["3", "4"], [], ["5,", "6"], ["7"]], [" "], True)
 @example([["0.0", "0.0"], ["0.0", "0.0"]], [" "], False)  # a repeated point: kept, with a warning
+@example([["0.0", "1_0"], ["0.0"]], [" "], False)  # float() reads 1_0 as 10; the reader refuses it
 def test_label_rows_give_exactly_their_points_or_the_first_bad_line(
     tmp_path, lines, separators, crlf
 ) -> None:
@@ -108,7 +109,7 @@ def test_label_rows_give_exactly_their_points_or_the_first_bad_line(
         fields = separators[(number - 1) % len(separators)].join(tokens).replace(",", " ").split()
         if not fields:
             continue
-        values = [_number(f, FLOAT32_MAX) for f in fields]  # label points are float32
+        values = [_plain_number(f, FLOAT32_MAX) for f in fields]  # strict decimals, as float32
         if len(fields) != 2 or None in values:
             bad_line = number
             break
@@ -179,12 +180,13 @@ def test_prediction_rows_give_exactly_their_values_or_the_first_bad_line(
 PLAIN_DECIMAL = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")
 
 
-def _plain_number(token: str) -> float | None:
-    """What the prediction reader accepts: a plain, finite decimal number (no underscores, hex,
-    nan, inf or overflow, which Python's float() would take), else None."""
+def _plain_number(token: str, limit: float = math.inf) -> float | None:
+    """What the label and prediction readers accept: a plain, finite decimal number (no
+    underscores, hex, nan, inf or overflow past ``limit``, which Python's float() would take),
+    else None."""
     if not PLAIN_DECIMAL.fullmatch(token):
         return None
-    return _number(token)
+    return _number(token, limit)
 
 
 # ---- DroneCrowd .mat files ---------------------------------------------------------------------
