@@ -22,7 +22,7 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
-from dotloc.errors import DotlocError
+from dotloc.errors import ConfigError, DotlocError
 from dotloc.reporting.runs import (
     COLUMNS,
     filter_runs,
@@ -48,8 +48,21 @@ def parse(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--ignore", action="append", default=[],
                         help="report: a config key (or subtree) that must not split rows, e.g. an option "
                              "that older runs lack; repeat for several")
+    parser.add_argument("--budgets", default=None,
+                        help="report: epoch counts, e.g. 10,20,30: would a run of that many epochs order the "
+                             "rows as the full runs do (epoch_budget.md, from each run's validation curve)")
     parser.add_argument("--n-boot", type=int, default=1000, help="report: bootstrap replicates (default 1000)")
     return parser.parse_args(argv)
+
+
+def parse_budgets(text: str | None) -> list[int]:
+    """``--budgets 10,20,30`` as epoch counts ([] without the option)."""
+    if not text:
+        return []
+    try:
+        return [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ConfigError(f"--budgets {text!r}: give epoch counts separated by commas, e.g. 10,20,30.") from None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -70,8 +83,11 @@ def main(argv: list[str] | None = None) -> int:
         console = Console()
         if report:
             out = Path(ns.out) if ns.out else (root / "report" if root != Path(ns.logs) else Path("reports/latest"))
-            paths = write_report(runs, out, against=ns.against, n_boot=ns.n_boot, ignore=ns.ignore)
+            paths = write_report(runs, out, against=ns.against, n_boot=ns.n_boot, ignore=ns.ignore,
+                                 budgets=parse_budgets(ns.budgets))
             console.print(paths["markdown"].read_text())
+            if "budget" in paths:
+                console.print(paths["budget"].read_text())
             for kind, path in paths.items():
                 console.print(f"{kind}: {path}")
             return 0

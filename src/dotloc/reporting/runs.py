@@ -24,6 +24,7 @@ from dotloc.errors import ConfigError
 from dotloc.evaluation.bootstrap import lmap_interval, paired_difference
 from dotloc.evaluation.frames_file import frames_file_name, read_frames
 from dotloc.evaluation.scores import SEQUENCE_THRESHOLDS, lookup, reported_keys
+from dotloc.reporting.epoch_budget import budget_table
 from dotloc.reporting.plots import plot_lap_bands  # matplotlib loads when drawing
 from dotloc.reporting.seed_groups import SeedSummary, group_runs, matches, summarise
 from dotloc.reporting.stability import curve_stats, read_epochs
@@ -413,12 +414,14 @@ def _num(value: Any) -> str:
 
 def write_report(
     runs: Sequence[Run], out_dir: str | os.PathLike, against: str | None = None, n_boot: int = 1000,
-    ignore: Sequence[str] = (),
+    ignore: Sequence[str] = (), budgets: Sequence[int] = (),
 ) -> dict[str, Path]:
     """Write ``ablation.md`` / ``ablation.csv`` (runs grouped by configuration minus seed, with
     intervals: :func:`seed_rows`), ``table4.md`` (the paper's encoder x loss x PD layout, seeds
     averaged: :func:`ablation_table`) and ``lap_curves.png`` (mean L-AP per row with a band over
-    seeds) for ``runs`` into ``out_dir``."""
+    seeds) for ``runs`` into ``out_dir``; with ``budgets`` (epoch counts) also ``epoch_budget.md``:
+    whether a run of that many epochs would order the rows as the full runs do
+    (:mod:`dotloc.reporting.epoch_budget`)."""
     if not runs:
         raise ConfigError("No runs to report on: check the directory or the filters.")
     out = Path(out_dir)
@@ -441,4 +444,7 @@ def write_report(
             name += "'"
         bands[name] = [r.ap_curve for r in row.runs if r.ap_curve]
     plot_lap_bands(bands, paths["plot"])
+    if budgets:
+        paths["budget"] = out / "epoch_budget.md"
+        paths["budget"].write_text(budget_table(list(bands), [row.runs for row in rows], budgets))
     return paths
