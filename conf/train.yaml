@@ -1,7 +1,8 @@
 # python src/train.py [experiment=...] [encoder=...] [loss=pdl|mse] [pd=true|false] [data=...] [key=value ...]
 # Groups mirror the code (conf/README.md): model/ (the network), encoder/ (SMP/timm encoder),
 # loss/ (PDL or MSE), data/ (dataset and augmentation), trainer/ (Lightning Trainer arguments),
-# logger/, callbacks/, experiment/ (a whole recipe), ablation/ (a Table 4 row on top of it).
+# logger/, callbacks/, experiment/ (a whole recipe), ablation/ (a Table 4 row on top of it),
+# switch/ (one change against the recipe, for the sweeps of issue 14).
 defaults:
   - _self_
   - paths: default
@@ -16,10 +17,12 @@ defaults:
   - test_data: null
   - experiment: null
   - ablation: null       # a Table 4 row: mse, pdl, pdl_pd (or sliding_window)
+  - switch: null         # one change against the recipe: cbam, offset_head, decay, ... (conf/switch/)
 
 task_name: train
 experiment_name: null
 tags: []
+variant: null        # set by a switch (conf/switch/): the row's name in runs.py report
 seed: 42
 
 # Pixel Distill stem (true) or bilinear interpolation to the mask size (false): the design

@@ -1,0 +1,5 @@
+# @package _global_
+# scSE attention in the decoder.
+variant: scse
+model:
+  decoder_attention: scse
