@@ -239,7 +239,7 @@ def run_ablation(args: argparse.Namespace) -> list[dict]:
             f"| {label} | {m['hota']:.3f} | {m['assa']:.3f} | {m['idsw']} | "
             f"{m['idsw_per_100_gt_ids']:.1f} | {m['tr_nmae']:.3f} | {m['tr_mae']:.1f} | "
             f"{m['video_miae']:.2f} | {m['video_moae']:.2f} | {m['t_map']:.1f} | "
-            f"{row['track_ms']:.1f} |",
+            f"{m['false_ids']} / {m['split_ids']} / {m['lost_gt_ids']} | {row['track_ms']:.1f} |",
             flush=True,
         )
     return rows
@@ -288,9 +288,9 @@ def main(argv: list[str] | None = None) -> None:
     else:
         print(
             "| variant | HOTA | AssA | ID-SW | ID-SW / 100 GT ids | Tr-nMAE | Tr-MAE | MIAE | MOAE "
-            "| T-mAP | track ms/frame |"
+            "| T-mAP | false / split / lost ids | track ms/frame |"
         )
-        print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+        print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
         result = run_ablation(args)
     if args.json is not None:
         args.json.write_text(json.dumps(result, indent=2, default=str) + "\n")

@@ -182,6 +182,9 @@ def test_report_files(tmp_path):
         "video_wrae",
         "video_miae",
         "video_moae",
+        "false_ids",
+        "split_ids",
+        "lost_gt_ids",
     ):
         assert key in metrics
     assert metrics["idsw"] == 1 and metrics["tr_mae"] == 1.0 and metrics["tr_nmae"] == 1.0

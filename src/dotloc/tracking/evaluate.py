@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from dotloc.tracking.count_errors import count_breakdown
 from dotloc.tracking.counts import flight_count_metrics, flow_metrics
 from dotloc.tracking.mot import BOX_SIZE, TrackSet
 from dotloc.tracking.tap import TAP_DISTANCE, TAP_THRESHOLDS, track_ap
@@ -36,6 +37,9 @@ PER_SEQUENCE_FIELDS = (
     "gt_dets",
     "dets",
     "t_map",
+    "false_ids",  # the count error in parts (tracking.count_errors), after the older columns
+    "split_ids",
+    "lost_gt_ids",
 )
 
 
@@ -63,6 +67,7 @@ def evaluate_tracks(
         [s.gt_ids for s in per_seq], [s.pred_ids for s in per_seq], [g.length for g in gt]
     )
     n_gt_ids = int(sum(s.gt_ids for s in per_seq))
+    parts = [count_breakdown(g, t, threshold, box_size).as_dict() for g, t in zip(gt, tracks, strict=True)]
     metrics: dict[str, float | int | str] = {
         "hota": combined.hota,
         "deta": combined.deta,
@@ -77,6 +82,8 @@ def evaluate_tracks(
         "mota_seq_mean": float(np.mean([s.mota for s in per_seq])),
         "idf1_seq_mean": float(np.mean([s.idf1 for s in per_seq])),
         **counts,
+        # the count error in parts: pred ids - GT ids = false + split - lost (tracking.count_errors)
+        **{k: int(sum(p[k] for p in parts)) for k in ("false_ids", "split_ids", "lost_gt_ids")},
         **flow_metrics([g.rows for g in gt], [t.rows for t in tracks], [g.length for g in gt]),
         **tap.as_dict(),
         "n_sequences": len(gt),
@@ -90,7 +97,7 @@ def evaluate_tracks(
         "tap_distance": float(tap_distance),
     }
     rows = []
-    for g, t, s in zip(gt, tracks, per_seq, strict=True):
+    for g, t, s, part in zip(gt, tracks, per_seq, parts, strict=True):
         one = track_ap([g], [t], tap_thresholds, tap_distance, tap_n_frames)
         rows.append(
             {
@@ -99,6 +106,7 @@ def evaluate_tracks(
                 "gt_ids": s.gt_ids,
                 "pred_ids": s.pred_ids,
                 "count_error": s.pred_ids - s.gt_ids,
+                **part,
                 "hota": s.hota,
                 "hota0": s.hota0,
                 "deta": s.deta,
