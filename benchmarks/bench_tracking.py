@@ -183,6 +183,23 @@ def network_detections(ckpt: str, sequences: list) -> dict[str, list[np.ndarray]
     return out
 
 
+def stitch_changes(pairs: list[str]) -> dict[str, float]:
+    """``--stitch radius_m=0.3 max_gap=3`` as options of StitchOptions."""
+    from dotloc.tracking.stitching import StitchOptions
+
+    known = set(StitchOptions.__dataclass_fields__)
+    out: dict[str, float] = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or key not in known:
+            raise SystemExit(f"--stitch {pair!r}: give KEY=VALUE with KEY one of {sorted(known)}.")
+        try:
+            out[key] = int(value) if key in ("max_gap", "min_length", "velocity_frames") else float(value)
+        except ValueError:
+            raise SystemExit(f"--stitch {pair!r}: {value!r} is not a number.") from None
+    return out
+
+
 def run_ablation(args: argparse.Namespace) -> list[dict]:
     """Every variant of ``VARIANTS`` on the flights with simulated detections."""
     from dotloc.tracking.evaluate import evaluate_tracks
@@ -204,7 +221,10 @@ def run_ablation(args: argparse.Namespace) -> list[dict]:
             *variants,
             ("norfair (Kalman, + CMC)", {"name": "norfair", "distance_threshold": 20.0}, None),
         ]
+    changes = stitch_changes(args.stitch)
     for label, options, stitch in variants:
+        if stitch is not None:
+            stitch = {**stitch, **changes}
         gts, preds, track_ms = [], [], []
         for seq in sequences:
             tracker = build_tracker(options)
@@ -274,6 +294,13 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         "--ckpt", default=None, help="detect with this checkpoint instead of simulating detections"
     )
     a.add_argument("--only", nargs="*", default=None, help="variant labels to run")
+    a.add_argument(
+        "--stitch",
+        nargs="*",
+        default=[],
+        metavar="KEY=VALUE",
+        help="change the stitching of the stitched rows, e.g. radius_m=0.3 max_gap=3",
+    )
     for q in (s, a):
         q.add_argument("--json", type=Path, default=None, help="also write the results here")
     return p.parse_args(argv)
