@@ -39,7 +39,7 @@ def test_sweep_scripts_use_existing_choices(tmp_path) -> None:
     """Every 'group=a,b' choice named in the sweep scripts is a config that composes."""
     for script in sorted((ROOT / "sweeps").glob("*.sh")):
         text = script.read_text()
-        for group, values in re.findall(r"\b(encoder|ablation|loss|data|test_data|experiment|switch)=([\w,]+)", text):
+        for group, values in re.findall(r"\b(encoder|ablation|loss|data|test_data|experiment|switch)=(?:\"\$\{\w+:-)?([\w,]+)", text):
             for value in values.split(","):
                 assert (CONF / group / f"{value}.yaml").is_file(), f"{script.name}: {group}={value}"
 
