@@ -80,3 +80,6 @@ def test_budgets_need_two_rows_and_seeds(tmp_path) -> None:
         budget_lines([runs], [1])
     with pytest.raises(ConfigError, match="positive epoch counts"):
         budget_lines([runs, runs], [0])
+    _run(tmp_path, "b", "pdl", 1, [2.0], 2.0)
+    with pytest.raises(ConfigError, match="same seed 1"):
+        budget_lines([find_runs(tmp_path), runs], [1])

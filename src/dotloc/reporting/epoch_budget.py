@@ -67,8 +67,9 @@ def budget_lines(
     groups: Sequence[Sequence[Any]], budgets: Sequence[int], metric: str = "val/lmap", final: str = "test_lmap"
 ) -> tuple[list[BudgetLine], list[SeedSummary], list[int]]:
     """For runs grouped into rows (``groups``: per row, runs with ``.path``, ``.config`` and
-    ``.get(final)``), one :class:`BudgetLine` per budget and a last one for all epochs (:data:`ALL`), the rows' ``final`` scores over
-    seeds, and the seeds every row has (the ones the order is compared on)."""
+    ``.get(final)``): one :class:`BudgetLine` per budget and a last one for all epochs
+    (:data:`ALL`), the rows' ``final`` scores over seeds, and the seeds every row has (the ones
+    the order is compared on)."""
     if len(groups) < 2:
         raise ConfigError("--budgets compares the order of rows: the report needs at least two rows.")
     bad = [b for b in budgets if int(b) < 1]
@@ -81,6 +82,9 @@ def budget_lines(
             seed = run.config.get("seed", run.record.get("seed"))
             if seed is None:
                 raise ConfigError(f"{run.path}: the run's config has no seed; --budgets pairs runs by seed.")
+            if int(seed) in by_seed:
+                raise ConfigError(f"{by_seed[int(seed)].path} and {run.path} are one row with the same seed {seed}; "
+                                  "--budgets pairs one run per seed: move one away or --ignore less.")
             by_seed[int(seed)] = run
         seeded.append(by_seed)
     common = sorted(set.intersection(*(set(s) for s in seeded)))
