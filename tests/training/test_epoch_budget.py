@@ -6,6 +6,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -83,3 +84,24 @@ def test_budgets_need_two_rows_and_seeds(tmp_path) -> None:
     _run(tmp_path, "b", "pdl", 1, [2.0], 2.0)
     with pytest.raises(ConfigError, match="same seed 1"):
         budget_lines([find_runs(tmp_path), runs], [1])
+
+
+def test_report_of_the_held_out_stage(tmp_path) -> None:
+    from dotloc.evaluation.frames import Frame
+    from dotloc.evaluation.frames_file import write_frames
+
+    _grid(tmp_path / "grid")
+    run = tmp_path / "grid" / "pdl_1"
+    metrics = json.loads((run / "metrics.json").read_text())
+    metrics["test_held_out"] = {"lmap": 61.0}
+    (run / "metrics.json").write_text(json.dumps(metrics))
+    frame = Frame("s", 0, np.array([[5.0, 5.0]]), np.array([[5.0, 5.0, 0.9]]))
+    write_frames(run / "test_held_out_frames.npz", [frame])
+    (found,) = [r for r in find_runs(tmp_path / "grid") if r.path == run]
+    held = found.at_stage("test_held_out")
+    assert held.get("test_lmap") == 61.0 and found.get("test_lmap") == 52.0
+    assert found.frames() is None and len(held.frames()) == 1
+    others = [r for r in find_runs(tmp_path / "grid") if r.path != run]
+    with pytest.raises(ConfigError, match="no 'test_held_out' results"):
+        others[0].at_stage("test_held_out")
+    assert main(["report", str(tmp_path / "grid"), "--stage", "test_held_out", "--out", str(tmp_path / "r")]) == 2

@@ -51,6 +51,9 @@ def parse(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--budgets", default=None,
                         help="report: epoch counts, e.g. 10,20,30: would a run of that many epochs order the "
                              "rows as the full runs do (epoch_budget.md, from each run's validation curve)")
+    parser.add_argument("--stage", default="test", choices=("test", "test_held_out"),
+                        help="report: the test stage to report, test (default) or test_held_out (the synthetic "
+                             "set's held-out styles, which training tests beside the first)")
     parser.add_argument("--n-boot", type=int, default=1000, help="report: bootstrap replicates (default 1000)")
     return parser.parse_args(argv)
 
@@ -82,6 +85,7 @@ def main(argv: list[str] | None = None) -> int:
             runs = runs[: ns.limit]
         console = Console()
         if report:
+            runs = [r.at_stage(ns.stage) for r in runs]
             out = Path(ns.out) if ns.out else (root / "report" if root != Path(ns.logs) else Path("reports/latest"))
             paths = write_report(runs, out, against=ns.against, n_boot=ns.n_boot, ignore=ns.ignore,
                                  budgets=parse_budgets(ns.budgets))

@@ -48,6 +48,25 @@ class Run:
     path: Path
     record: dict[str, Any]
     metrics: dict[str, Any] = field(default_factory=dict)
+    #: the test stage the metrics and frames are of: ``test``, or ``test_held_out`` (the
+    #: synthetic set's held-out styles, tested beside the first)
+    stage: str = "test"
+
+    def at_stage(self, stage: str) -> Run:
+        """This run with the metrics and frames of test stage ``stage`` (a ConfigError naming
+        the run if it has none)."""
+        if stage == self.stage:
+            return self
+        held = self.metrics.get(stage) if stage != "test" else None
+        if stage != "test" and not isinstance(held, dict):
+            raise ConfigError(
+                f"{self.path}: metrics.json has no {stage!r} results (a run trained before held-out "
+                f"testing, or not on the synthetic set); test its checkpoint with src/eval.py "
+                f"data.test_styles=held_out, or leave --stage out."
+            )
+        record = dict(self.record)
+        record["test"] = self.record.get(stage) if stage != "test" else self.record.get("test")
+        return Run(self.path, record, dict(held or {}), stage)
 
     def get(self, key: str) -> Any:
         """A column value: ``path``, a metric of the test (``test_lmap`` or any registered
@@ -99,9 +118,10 @@ class Run:
             raise ConfigError(f"{path} cannot be read as YAML ({err}); fix or remove the file.") from None
         return value if isinstance(value, dict) else {}
 
-    def frames(self, stage: str = "test") -> list | None:
-        """The test frames (GT and predictions) the run recorded, or None if it has none."""
-        path = self.path / frames_file_name(stage)
+    def frames(self, stage: str | None = None) -> list | None:
+        """The test frames (GT and predictions) the run recorded for ``stage`` (default: the
+        run's :attr:`stage`), or None if it has none."""
+        path = self.path / frames_file_name(stage or self.stage)
         return read_frames(path) if path.is_file() else None
 
     @property
