@@ -70,6 +70,12 @@ def test_report_writes_the_budget_table(tmp_path, capsys) -> None:
     assert "1 of 2 seeds; means in another order" in text
     assert "| all epochs (best val/lmap) |" in text and "| full runs (test_lmap) |" in text
     assert "budget:" in capsys.readouterr().out  # printed with its path (rich wraps long lines)
+    assert "Not valid" not in text
+    # a schedule over the run's length makes a shorter run something else: said in the table
+    config = tmp_path / "grid" / "mse_2" / "config.yaml"
+    config.write_text(yaml.safe_dump({**yaml.safe_load(config.read_text()), "scheduler": {"name": "warmup_cosine"}}))
+    assert main(["report", str(tmp_path / "grid"), "--budgets", "1,2", "--ignore", "scheduler", "--out", str(out)]) == 0
+    assert "Not valid for these runs:** their schedule (warmup_cosine)" in (out / "epoch_budget.md").read_text()
     assert main(["report", str(tmp_path / "grid"), "--budgets", "ten", "--out", str(out)]) == 2
     assert "--budgets 'ten'" in capsys.readouterr().err
 

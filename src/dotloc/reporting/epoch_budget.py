@@ -28,6 +28,9 @@ from dotloc.reporting.stability import read_epochs
 #: The budget of "every epoch the runs trained": the full runs' own checkpoint choice, whose
 #: agreement with their test order is what a shorter budget can at best match.
 ALL = 10**9
+#: Schedules whose learning rate at a step does not depend on the run's length (a shorter run
+#: is the start of a longer one): the authors' per-epoch cosine, or a constant rate.
+LENGTH_FREE_SCHEDULES = ("cosine_epoch", "none", None)
 
 
 def best_within(rows: Sequence[dict[str, Any]], budget: int, metric: str = "val/lmap") -> float:
@@ -118,14 +121,24 @@ def budget_table(labels: Sequence[str], groups: Sequence[Sequence[Any]], budgets
                    + f" | {line.agree} of {line.n_seeds} seeds{mean_note} |")
     out.append(f"| full runs ({final}) | " + " | ".join(s.text() for s in finals) + " | - |")
     seeds = ", ".join(str(s) for s in common) or "none"
-    return ("\n".join(out) + f"\n\nOrder compared per seed on the seeds every row has ({seeds}). A budget's "
+    text = ("\n".join(out) + f"\n\nOrder compared per seed on the seeds every row has ({seeds}). A budget's "
             f"score is the best {metric} within its first epochs: the checkpoint a preset of that "
             "many epochs would choose, if the learning-rate schedule does not depend on the run's "
             "length.\n")
+    tied = sorted({str(_schedule(run)) for runs in groups for run in runs} - {str(s) for s in LENGTH_FREE_SCHEDULES})
+    if tied:
+        text += (f"\n**Not valid for these runs:** their schedule ({', '.join(tied)}) depends on the run's length, "
+                 "so a shorter run is not the start of a longer one; train the shorter preset to compare.\n")
+    return text
 
 
 def _same(a: tuple[int, ...] | None, b: tuple[int, ...] | None) -> bool:
     return a is not None and a == b
+
+
+def _schedule(run: Any) -> Any:
+    scheduler = run.config.get("scheduler")
+    return scheduler.get("name", "cosine_epoch") if isinstance(scheduler, dict) else None
 
 
 def _curve(run: Any) -> list[dict[str, Any]]:
