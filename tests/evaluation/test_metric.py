@@ -202,6 +202,15 @@ def test_reset_clears_everything() -> None:
     assert metric.compute()["n_images"] == 2
 
 
+def test_frames_keep_image_sizes_when_given() -> None:
+    metric = LocalizationMetrics()
+    pred, gt = [torch.tensor([[1.0, 2.0, 0.9]])] * 2, [torch.tensor([[1.0, 2.0]])] * 2
+    ids = torch.tensor([0, 1])
+    metric.update(pred, gt, ids, ids, ids, torch.tensor([[512, 288], [640, 360]]))
+    metric.update(pred[:1], gt[:1], ids[:1], ids[:1] + 5, ids[:1] + 2)  # sizes unknown
+    assert [f.image_size for f in metric.frames()] == [(512, 288), (640, 360), None]
+
+
 def test_bad_updates_raise_data_error() -> None:
     metric = LocalizationMetrics()
     one = torch.tensor([0])

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import cv2
 import pytest
 
 from dotloc.evaluation.frames_file import frames_file_name, read_frames
@@ -62,6 +63,9 @@ def test_quickstart_tests_in_style_and_held_out(tiny_data, tmp_path) -> None:
         assert len(frames) == sum(len(list((root / "labels" / q).glob("*.txt"))) for q in sequences)
         assert sum(len(f.gt) for f in frames) == people(root, split)
         assert evaluate_lap(frames).lmap == pytest.approx(doc["lmap"])
+        # each frame keeps its size (what relative thresholds need), as src/eval.py's frames do
+        sizes = {cv2.imread(str(p)).shape[1::-1] for q in sequences for p in (root / "images" / q).iterdir()}
+        assert {f.image_size for f in frames} == sizes
     assert not set((root / "test.txt").read_text().split()) & set((root / "test_held_out.txt").read_text().split())
     assert 0.0 <= held["lmap"] <= 100.0 and set(held) >= {"lmap", "ap", "f1@5", "mae"}
     record = json.loads((run_dir / "run.json").read_text())

@@ -24,7 +24,7 @@ from dotloc.evaluation.frames import Frame
 from dotloc.evaluation.lap import DEFAULT_THRESHOLDS, MODES
 from dotloc.evaluation.scores import F1_RADIUS, Scores, score
 
-_STATES = ("pred_values", "pred_counts", "gt_values", "gt_counts", "sequence", "frame", "index")
+_STATES = ("pred_values", "pred_counts", "gt_values", "gt_counts", "sequence", "frame", "index", "sizes")
 
 #: The old name of what :meth:`LocalizationMetrics.report` returns.
 LocalizationReport = Scores
@@ -97,8 +97,10 @@ class LocalizationMetrics(Metric):
         sequence: torch.Tensor,
         frame: torch.Tensor,
         index: torch.Tensor,
+        sizes: torch.Tensor | None = None,
     ) -> None:
-        """Add a batch of per-image predictions and ground truth."""
+        """Add a batch of per-image predictions and ground truth; ``sizes`` (B, 2): each
+        image's width and height in original pixels, kept in :meth:`frames` (0 = unknown)."""
         batch = len(preds)
         if len(gts) != batch:
             raise DataError(f"update(): {batch} prediction sets but {len(gts)} ground-truth sets.")
@@ -123,6 +125,8 @@ class LocalizationMetrics(Metric):
         self.sequence.append(seq.to(device))
         self.frame.append(frm.to(device))
         self.index.append(idx.to(device))
+        wh = torch.zeros((batch, 2), dtype=torch.long) if sizes is None else torch.as_tensor(sizes).long().reshape(batch, 2)
+        self.sizes.append(wh.reshape(-1).to(device))
 
     def _state_array(self, name: str, dtype: type) -> np.ndarray:
         value = getattr(self, name)
@@ -141,7 +145,8 @@ class LocalizationMetrics(Metric):
         seq = self._state_array("sequence", np.int64)
         frm = self._state_array("frame", np.int64)
         idx = self._state_array("index", np.int64)
-        if not (len(pred_n) == len(gt_n) == len(seq) == len(frm) == len(idx)):
+        sizes = self._state_array("sizes", np.int64).reshape(-1, 2)
+        if not (len(pred_n) == len(gt_n) == len(seq) == len(frm) == len(idx) == len(sizes)):
             raise DataError(
                 "LocalizationMetrics states are inconsistent (different sample counts)."
             )
@@ -160,6 +165,7 @@ class LocalizationMetrics(Metric):
                     int(frm[k]),
                     gt_values[gt_off[k] : gt_off[k + 1]].reshape(-1, 2),
                     pred_values[pred_off[k] : pred_off[k + 1]].reshape(-1, 3),
+                    image_size=(int(sizes[k, 0]), int(sizes[k, 1])) if sizes[k].min() > 0 else None,
                     name=f"dataset index {int(idx[k])}",
                 )
             )

@@ -197,7 +197,8 @@ class DotModule(L.LightningModule):
         losses, outputs = self.compute_loss(batch)
         self.log(f"{stage}/loss", losses["loss"], on_epoch=True, sync_dist=True, batch_size=batch["image"].shape[0])
         preds = self.predictions(batch, outputs)
-        metrics.update(preds, batch["orig_points"], batch["sequence"], batch["frame"], batch["index"])
+        metrics.update(preds, batch["orig_points"], batch["sequence"], batch["frame"], batch["index"],
+                       batch.get("orig_size"))
 
     def validation_step(self, batch: dict[str, Any], batch_idx: int) -> None:
         self._eval_step(batch, self.val_metrics, "val")
