@@ -370,21 +370,41 @@ def _compare(rows: list[SeedRow], groups, against: str, level: float, n_boot: in
             f"(as in config.yaml, e.g. 'loss=pdl pd=true') that pick exactly one row."
         )
     ref = chosen[0]
-    ref_frames = [r.frames() for r in ref.runs]
-    if any(f is None for f in ref_frames):
+    if any(r.frames() is None for r in ref.runs):
         raise ConfigError(f"--against: the reference row {ref.label!r} has runs without test_frames.npz; "
                           "rerun their tests (or eval.py) to record them.")
     for row in rows:
         if row is ref:
             continue
-        frames = [r.frames() for r in row.runs]
+        mine, theirs = paired_seeds(row.runs, ref.runs)
+        frames = [r.frames() for r in mine]
         if any(f is None for f in frames):
             row.vs = {"d_lmap": math.nan, "d_lmap_ci_low": math.nan, "d_lmap_ci_high": math.nan}
             continue
-        d = paired_difference(frames, ref_frames, level=level, n_boot=n_boot, mode=_mode(row.runs[0]))
+        d = paired_difference(frames, [r.frames() for r in theirs], level=level, n_boot=n_boot,
+                              mode=_mode(row.runs[0]))
         row.vs = {"d_lmap": d.estimate, "d_lmap_ci_low": d.low, "d_lmap_ci_high": d.high,
                   "significant": bool(d.low > 0 or d.high < 0)}
+        if len(mine) < len(row.runs) or len(theirs) < len(ref.runs):  # paired on the shared seeds only
+            row.vs["seeds"] = ", ".join(str(_seed(r)) for r in mine)
     ref.vs = {"d_lmap": 0.0, "d_lmap_ci_low": 0.0, "d_lmap_ci_high": 0.0, "reference": True}
+
+
+def _seed(run: Run) -> Any:
+    return run.config.get("seed", run.record.get("seed"))
+
+
+def paired_seeds(runs: Sequence[Run], reference: Sequence[Run]) -> tuple[list[Run], list[Run]]:
+    """The runs of a row and of the reference row that share a seed, in seed order, so that a
+    paired difference compares like with like (with unequal seed sets, averaging each side
+    would count the seeds' own spread as a difference). Without a shared seed: all runs of
+    both."""
+    ref = {_seed(r): r for r in reference if _seed(r) is not None}
+    mine = {_seed(r): r for r in runs if _seed(r) is not None}
+    common = sorted(set(ref) & set(mine), key=str)
+    if not common or len(mine) < len(runs) or len(ref) < len(reference):
+        return list(runs), list(reference)
+    return [mine[s] for s in common], [ref[s] for s in common]
 
 
 def seed_tables(rows: Sequence[SeedRow], metrics: Sequence[str] | None = None) -> tuple[str, str]:
@@ -413,7 +433,8 @@ def seed_tables(rows: Sequence[SeedRow], metrics: Sequence[str] | None = None) -
                 cells.append("reference")
             elif vs and math.isfinite(vs["d_lmap"]):
                 star = " *" if vs.get("significant") else ""
-                cells.append(f"{vs['d_lmap']:+.1f} [{vs['d_lmap_ci_low']:+.1f}, {vs['d_lmap_ci_high']:+.1f}]{star}")
+                paired = f" (seeds {vs['seeds']})" if vs.get("seeds") else ""
+                cells.append(f"{vs['d_lmap']:+.1f} [{vs['d_lmap_ci_low']:+.1f}, {vs['d_lmap_ci_high']:+.1f}]{star}{paired}")
             else:
                 cells.append("-")
             values += [_num(vs.get("d_lmap")), _num(vs.get("d_lmap_ci_low")), _num(vs.get("d_lmap_ci_high")),
@@ -422,7 +443,8 @@ def seed_tables(rows: Sequence[SeedRow], metrics: Sequence[str] | None = None) -
         writer.writerow(values)
     note = ("\nIntervals: 95 % t interval of the mean over seeds; with one seed, a bootstrap over test "
             "sequences (frames when fewer than 10). Δ: paired bootstrap over test images pooled "
-            "across seeds; * the interval excludes 0.\n")
+            "across seeds; where the two rows have different seeds, on the seeds they share (named); "
+            "* the interval excludes 0.\n")
     return "\n".join(lines) + "\n" + note, buffer.getvalue()
 
 

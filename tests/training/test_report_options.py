@@ -1,4 +1,5 @@
-"""runs.py report --budgets: would fewer epochs order the rows as the full runs do?"""
+"""runs.py report's options: --budgets (would fewer epochs order the rows as the full runs
+do?), --stage test_held_out, and paired differences between rows with different seeds."""
 
 from __future__ import annotations
 
@@ -111,3 +112,31 @@ def test_report_of_the_held_out_stage(tmp_path) -> None:
     with pytest.raises(ConfigError, match="no 'test_held_out' results"):
         others[0].at_stage("test_held_out")
     assert main(["report", str(tmp_path / "grid"), "--stage", "test_held_out", "--out", str(tmp_path / "r")]) == 2
+
+
+def test_paired_difference_pairs_the_shared_seeds(tmp_path) -> None:
+    from dotloc.evaluation.frames import Frame
+    from dotloc.evaluation.frames_file import write_frames
+    from dotloc.reporting.runs import paired_seeds
+
+    def frames(good: bool) -> list[Frame]:
+        out = []
+        for k in range(12):
+            gt = np.array([[10.0 + 30 * k, 20.0]])
+            pred = np.array([[10.0 + 30 * k, 20.0, 0.9]]) if good else np.zeros((0, 3))
+            out.append(Frame(f"s{k}", 0, gt, pred))
+        return out
+
+    # the reference has seeds 1, 2 (perfect) and 3 (finds nobody); the other row seeds 1, 2 (perfect)
+    for name, loss, seed, good in [("ref1", "pdl", 1, True), ("ref2", "pdl", 2, True), ("ref3", "pdl", 3, False),
+                                   ("mse1", "mse", 1, True), ("mse2", "mse", 2, True)]:
+        _run(tmp_path, name, loss, seed, [1.0], 100.0 if good else 0.0)
+        write_frames(tmp_path / name / "test_frames.npz", frames(good))
+    runs = find_runs(tmp_path)
+    rows = seed_rows(runs, metrics=["lmap"], against="loss=pdl", n_boot=50)
+    mse = next(r for r in rows if r.runs[0].config["loss"]["name"] == "mse")
+    # pooling all seeds would say +33.3 (100 against the mean of 100, 100, 0): the seeds' spread
+    assert mse.vs["d_lmap"] == pytest.approx(0.0) and mse.vs["seeds"] == "1, 2"
+    assert (mse.vs["d_lmap_ci_low"], mse.vs["d_lmap_ci_high"]) == (pytest.approx(0.0), pytest.approx(0.0))
+    mine, theirs = paired_seeds(mse.runs, next(r for r in rows if r is not mse).runs)
+    assert [r.config["seed"] for r in mine] == [r.config["seed"] for r in theirs] == [1, 2]
