@@ -194,7 +194,9 @@ def stitch_changes(pairs: list[str]) -> dict[str, float]:
         if not sep or key not in known:
             raise SystemExit(f"--stitch {pair!r}: give KEY=VALUE with KEY one of {sorted(known)}.")
         try:
-            out[key] = int(value) if key in ("max_gap", "min_length", "velocity_frames") else float(value)
+            out[key] = (
+                int(value) if key in ("max_gap", "min_length", "velocity_frames") else float(value)
+            )
         except ValueError:
             raise SystemExit(f"--stitch {pair!r}: {value!r} is not a number.") from None
     return out
@@ -222,7 +224,10 @@ def run_ablation(args: argparse.Namespace) -> list[dict]:
             ("norfair (Kalman, + CMC)", {"name": "norfair", "distance_threshold": 20.0}, None),
         ]
     changes = stitch_changes(args.stitch)
+    tracker_opts = tracker_changes(args.tracker)
     for label, options, stitch in variants:
+        if options.get("name") == "dotloc":
+            options = {**options, **tracker_opts}
         if stitch is not None:
             stitch = {**stitch, **changes}
         gts, preds, track_ms = [], [], []
@@ -265,6 +270,34 @@ def run_ablation(args: argparse.Namespace) -> list[dict]:
     return rows
 
 
+def tracker_changes(pairs: list[str]) -> dict[str, float]:
+    """``--tracker max_distance=12 edge_confidence=0.6``: numeric options of every row's tracker."""
+    import inspect
+
+    numeric = {
+        name
+        for name, p in inspect.signature(Tracker.__init__).parameters.items()
+        if name != "appearance"
+        and (
+            p.default is None
+            or isinstance(p.default, (int, float))
+            and not isinstance(p.default, bool)
+        )
+    }
+    out: dict[str, float] = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or key not in numeric:
+            raise SystemExit(
+                f"--tracker {pair!r}: give KEY=VALUE with KEY one of {sorted(numeric)}."
+            )
+        try:
+            out[key] = int(value) if key in ("max_missed", "min_hits") else float(value)
+        except ValueError:
+            raise SystemExit(f"--tracker {pair!r}: {value!r} is not a number.") from None
+    return out
+
+
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     """Command-line options."""
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -300,6 +333,13 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         default=[],
         metavar="KEY=VALUE",
         help="change the stitching of the stitched rows, e.g. radius_m=0.3 max_gap=3",
+    )
+    a.add_argument(
+        "--tracker",
+        nargs="*",
+        default=[],
+        metavar="KEY=VALUE",
+        help="change a numeric option of every row's tracker, e.g. max_distance=12",
     )
     for q in (s, a):
         q.add_argument("--json", type=Path, default=None, help="also write the results here")

@@ -1,0 +1,67 @@
+"""benchmarks/bench_tracking.py: its option parsing and the ablation on a tiny flight."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+from dotloc.data.synthetic.flights import flight_config, write_flights
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def bench():
+    spec = importlib.util.spec_from_file_location(
+        "bench_tracking", ROOT / "benchmarks" / "bench_tracking.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_tracker_changes_parse_numbers_and_refuse_the_rest(bench) -> None:
+    assert bench.tracker_changes(["max_distance=12", "max_missed=5", "edge_confidence=0.6"]) == {
+        "max_distance": 12.0,
+        "max_missed": 5,
+        "edge_confidence": 0.6,
+    }
+    assert isinstance(bench.tracker_changes(["max_missed=5"])["max_missed"], int)
+    with pytest.raises(SystemExit, match="'motion=static'.*KEY one of"):
+        bench.tracker_changes(["motion=static"])  # not a numeric option
+    with pytest.raises(SystemExit, match="'appearance=1'.*KEY one of"):
+        bench.tracker_changes(["appearance=1"])
+    with pytest.raises(SystemExit, match="'twelve' is not a number"):
+        bench.tracker_changes(["max_distance=twelve"])
+    with pytest.raises(SystemExit, match="give KEY=VALUE"):
+        bench.tracker_changes(["max_distance"])
+
+
+def test_ablation_applies_tracker_changes_to_every_dotloc_row(
+    bench, tmp_path: Path, capsys
+) -> None:
+    write_flights(
+        tmp_path / "flights", flight_config(n_flights=1, seed=3, image_size=(160, 96)), n_frames=4
+    )
+    labels = [
+        "dotloc tracker as it was (+ CMC)",
+        "+ unique-people merging (stitching; tracker=dotloc_plus)",
+    ]
+    out = tmp_path / "ablation.json"
+    bench.main(
+        ["ablation", "--flights", str(tmp_path / "flights"), "--only", *labels,
+         "--tracker", "max_distance=12", "--json", str(out)]
+    )  # fmt: skip
+    rows = json.loads(out.read_text())
+    assert [r["variant"] for r in rows] == labels
+    assert all(r["tracker"]["max_distance"] == 12.0 for r in rows)
+    assert rows[0]["tracker"]["assignment"] == "max_pairs"  # the rest of each row is its own
+    assert rows[1]["stitch"] is not None and rows[0]["stitch"] is None
+    assert all(0.0 <= r["hota"] <= 1.0 for r in rows)
+    table = capsys.readouterr().out
+    assert table.count("\n| ") >= 2 and labels[1] in table
