@@ -7,16 +7,19 @@ What several test folders use lives here once (import it as ``from tests.conftes
 - :func:`spread_dot_model`, a tiny real Dot network whose logits spread like a trained one's;
 - :data:`TINY_SYNTHETIC`, :func:`tiny_overrides` and the ``tiny_data`` fixture: a tiny synthetic
   set and the overrides that make any training config a seconds-long CPU run on it;
-- :func:`compose_train` and :func:`run_script`, for in-process and script runs.
+- :func:`compose_train` and :func:`run_script`, for in-process and script runs;
+- :func:`load_benchmark`, a script of ``benchmarks/`` imported as a module.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import subprocess
 import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from types import ModuleType
 
 import numpy as np
 import pytest
@@ -200,3 +203,12 @@ def run_script(
         [sys.executable, str(ROOT / "src" / script), *args],
         check=False, cwd=cwd, capture_output=True, text=True, timeout=timeout, env=full_env,
     )
+
+
+def load_benchmark(name: str) -> ModuleType:
+    """``benchmarks/<name>.py`` imported as a module (benchmarks are scripts, not a package)."""
+    spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
