@@ -10,7 +10,13 @@ import numpy as np
 import pytest
 
 from dotloc.errors import ConfigError
-from dotloc.video.camera_motion import CameraMotionEstimator, optical_flow, phase_correlation
+from dotloc.video.camera_motion import (
+    CameraMotionEstimator,
+    apply_affine,
+    ecc,
+    optical_flow,
+    phase_correlation,
+)
 from dotloc.video.line_counter import LineCounter
 from dotloc.video.tracking import Tracker
 
@@ -119,7 +125,7 @@ def _moving_camera_scene(n_frames: int = 30):
     return make_scene(xy, size, offsets, noise_px=0.2), xy, size
 
 
-@pytest.mark.parametrize("method", ["phase_correlation", "optical_flow"])
+@pytest.mark.parametrize("method", ["phase_correlation", "optical_flow", "ecc"])
 def test_moving_camera_is_compensated(method: str) -> None:
     scene, xy, size = _moving_camera_scene()
     truth = truth_counts(xy, size, LINE)
@@ -176,6 +182,31 @@ def test_optical_flow_recovers_a_rotation_and_translation() -> None:
     assert motion.ok
     assert np.allclose(motion.matrix[:, :2], truth[:, :2], atol=0.01)
     assert np.allclose(motion.matrix[:, 2], truth[:, 2], atol=1.0)
+
+
+def test_ecc_recovers_the_rotation_that_phase_correlation_misses() -> None:
+    # a drone yawing 3 degrees between frames: at the frame's corners a translation is off by
+    # several pixels, phase correlation refined by ECC is not
+    img = cv2.GaussianBlur(texture(400, 300, seed=4), (0, 0), 1.5)
+    truth = cv2.getRotationMatrix2D((200, 150), 3.0, 1.0)
+    truth[:, 2] += (6.0, -4.0)
+    moved = cv2.warpAffine(img, truth, (400, 300), borderMode=cv2.BORDER_REFLECT)
+    corners = np.array([[20.0, 20.0], [380.0, 20.0], [20.0, 280.0], [380.0, 280.0]])
+    target = apply_affine(truth, corners)
+
+    def worst(matrix):
+        return float(np.abs(apply_affine(matrix, corners) - target).max())
+
+    assert worst(phase_correlation(img, moved).matrix) > 5.0
+    motion = ecc(img, moved)
+    assert motion.ok and worst(motion.matrix) < 1.0
+    # started from the previous frame's motion as well, it finds the same
+    assert worst(ecc(img, moved, prior=truth).matrix) < 1.0
+    est = CameraMotionEstimator("ecc")
+    est(img)
+    assert worst(est(moved).matrix) < 1.0
+    flat = np.full((64, 64), 128, np.uint8)
+    assert not ecc(flat, flat).ok  # nothing to align: identity, reported
 
 
 def test_flat_frames_report_failure_and_identity() -> None:

@@ -1,6 +1,6 @@
 """Global image motion between consecutive frames (the drone's own motion).
 
-Both estimators return a 2x3 affine matrix ``A`` that maps a point's pixel position in the
+Each estimator returns a 2x3 affine matrix ``A`` that maps a point's pixel position in the
 previous frame to where the same ground point appears in the current one:
 ``p_cur = A[:, :2] @ p_prev + A[:, 2]``.
 
@@ -9,6 +9,14 @@ previous frame to where the same ground point appears in the current one:
 * ``"optical_flow"``: a similarity (rotation, uniform scale, translation) fitted with RANSAC by
   ``cv2.estimateAffinePartial2D`` to corners tracked with pyramidal Lucas-Kanade flow. Handles
   yaw and altitude changes; moving people are outliers to the fit.
+* ``"ecc"``: phase correlation's translation refined to a rotation + translation by
+  ``cv2.findTransformECC`` (Euclidean motion, the frames lightly blurred), started from phase
+  correlation and from the previous frame's motion (a drone flies and turns smoothly), the
+  better-correlating result kept. A drone that yaws while it flies turns the view by a degree
+  or more per frame at 1 fps, which moves points at the frame's edge by several pixels that a
+  translation cannot follow; on the synthetic flights the median residual of people who stand
+  falls from 2-3 px (phase correlation) to about 1 px. A refinement that does not converge or
+  moves the frame centre more than ``max_refine_px`` from its start is discarded.
 
 Frames are downscaled to at most ``max_side`` pixels first (the estimate is rescaled), which
 keeps 4K video cheap. When an estimate cannot be made (a textureless frame, too few tracked
@@ -24,8 +32,8 @@ import numpy as np
 
 from dotloc.errors import ConfigError
 
-Method = Literal["phase_correlation", "optical_flow"]
-METHODS = ("phase_correlation", "optical_flow")
+Method = Literal["phase_correlation", "optical_flow", "ecc"]
+METHODS = ("phase_correlation", "optical_flow", "ecc")
 IDENTITY = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 
 
@@ -122,6 +130,51 @@ def optical_flow(
     return Motion(_rescale(matrix, scale), True)
 
 
+def ecc(
+    prev: np.ndarray,
+    cur: np.ndarray,
+    max_side: int = 1024,
+    max_refine_px: float = 20.0,
+    iterations: int = 50,
+    prior: np.ndarray | None = None,
+) -> Motion:
+    """Rotation + translation of ``cur`` relative to ``prev``: phase correlation refined by ECC.
+
+    With ``prior`` (e.g. the previous frame's motion: a drone flies and turns smoothly), ECC
+    also starts from it, and the start that correlates better wins; this recovers the frames
+    where phase correlation is far off (a fast turn over a repetitive scene). Without either
+    start ECC starts from the identity; ``ok`` is False when no start converged.
+    """
+    start = phase_correlation(prev, cur, max_side=max_side)
+    a, scale = _downscale(to_gray(prev), max_side)
+    b, _ = _downscale(to_gray(cur), max_side)
+    a = cv2.GaussianBlur(a.astype(np.float32), (5, 5), 1.0)
+    b = cv2.GaussianBlur(b.astype(np.float32), (5, 5), 1.0)
+    criteria = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, iterations, 1e-4)
+    centre = np.array([a.shape[1], a.shape[0]], float) / (2.0 * scale)
+    starts = [start.matrix] if start.ok else []
+    if prior is not None and np.isfinite(prior).all():
+        starts.append(np.asarray(prior, float))
+    if not starts:  # phase correlation found no peak: ECC from a still camera
+        starts.append(IDENTITY.copy())
+    best, best_cc = start, -np.inf
+    for init in starts:
+        warp = init.astype(np.float32).copy()
+        warp[:, 2] *= scale
+        try:  # warp maps a point of prev to where cur shows it: cur(warp(x)) ~ prev(x)
+            cc, warp = cv2.findTransformECC(a, b, warp, cv2.MOTION_EUCLIDEAN, criteria, None, 5)
+        except cv2.error:  # did not converge from this start
+            continue
+        refined = _rescale(warp.astype(float), scale)
+        moved = np.linalg.norm(apply_affine(refined, centre) - apply_affine(init, centre))
+        if np.isfinite(refined).all() and moved <= max_refine_px and cc > best_cc:
+            best, best_cc = Motion(refined, True), cc
+    return best
+
+
+ESTIMATORS = {"phase_correlation": phase_correlation, "optical_flow": optical_flow, "ecc": ecc}
+
+
 class CameraMotionEstimator:
     """Keeps the previous frame and returns the motion to each new one (identity for the first)."""
 
@@ -134,10 +187,12 @@ class CameraMotionEstimator:
         self.max_side = max_side
         self.failures = 0
         self._prev: np.ndarray | None = None
+        self._last: np.ndarray | None = None
 
     def reset(self) -> None:
         """Forget the previous frame."""
         self._prev = None
+        self._last = None
 
     def __call__(self, frame: np.ndarray) -> Motion:
         """Motion from the previous frame to ``frame``; remembers ``frame`` for the next call."""
@@ -145,8 +200,11 @@ class CameraMotionEstimator:
         prev, self._prev = self._prev, gray
         if prev is None:
             return Motion(IDENTITY.copy(), True)
-        estimate = phase_correlation if self.method == "phase_correlation" else optical_flow
-        motion = estimate(prev, gray, max_side=self.max_side)
+        if self.method == "ecc":
+            motion = ecc(prev, gray, max_side=self.max_side, prior=self._last)
+        else:
+            motion = ESTIMATORS[self.method](prev, gray, max_side=self.max_side)
+        self._last = motion.matrix if motion.ok else None
         self.failures += int(not motion.ok)
         return motion
 
