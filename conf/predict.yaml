@@ -47,7 +47,7 @@ video:
     max_missed: 3       # frames a track may go undetected
     min_hits: 2         # detections before a track is confirmed (and counted)
     motion: constant_velocity   # or static
-    compensate: phase_correlation   # camera-motion compensation: phase_correlation, optical_flow or null
+    compensate: phase_correlation   # camera-motion compensation: phase_correlation, ecc, optical_flow or null
   # Ground mapping: needs a camera and either a telemetry file or a fixed pose altitude.
   camera:               # dotloc.video.camera_from_config: the first of calibration_file,
     preset: dji_mini_2  # fx/fy (+cx, cy, width, height), a field of view, or a preset

@@ -21,7 +21,13 @@ Each frame:
    clothes (*re-identification* of neighbours that pass each other). With ``cascade``, a
    track seen only once (no velocity yet) that found nothing in its gate searches
    ``new_gate_m`` metres, as far as a person walks between frames, and takes a detection only
-   where the pair is unambiguous;
+   where the pair is unambiguous. With ``fresh_motion="coherent"`` a track seen once is
+   predicted one step on, the step that explains the most of its neighbourhood
+   (:mod:`dotloc.video.coherent_motion`: walkers in a group share their step, people who
+   stand share none; steps up to ``step_m`` metres, or three gates without the altitude)
+   instead of where it was; a track whose first match needed a guessed step
+   is confirmed only by a third detection, or by two detections of at least
+   ``guess_confidence``;
 4. update: a matched track jumps to its detection and blends its velocity with the measured
    one (``velocity_smoothing``); an unmatched track coasts on its prediction and is deleted
    after more than ``max_missed`` consecutive misses; an unmatched detection starts a
@@ -49,12 +55,15 @@ from scipy.spatial import cKDTree
 from dotloc.errors import ConfigError
 from dotloc.video.appearance import AppearanceOptions, appearance_distance, describe
 from dotloc.video.camera_motion import IDENTITY, CameraMotionEstimator, apply_affine
+from dotloc.video.coherent_motion import coherent_steps
 
 Motion = Literal["constant_velocity", "static"]
-Compensation = Literal["phase_correlation", "optical_flow"] | None
+Compensation = Literal["phase_correlation", "optical_flow", "ecc"] | None
 
 _FORBIDDEN = 1e9
 ASSIGNMENTS = ("max_pairs", "min_cost")
+FRESH_MOTIONS = ("zero", "coherent")
+SUPPORT = 0.3  # coherent motion: a step counts within this fraction of the gate
 
 
 @dataclass
@@ -64,7 +73,9 @@ class Track:
     ``missed`` counts consecutive frames without a detection (0 = seen in this frame, then
     ``detection_index`` is the row of that frame's detections); ``last_seen`` is the last
     detected position and ``history`` the last positions (coasting ones included), both moved
-    along with the camera, for velocity and for drawing tails.
+    along with the camera, for velocity and for drawing tails. ``guessed``: the track was seen
+    once and predicted by a coherent-motion step (not where it was) in its last frame;
+    ``min_confidence`` is its least confident detection.
     """
 
     id: int
@@ -81,6 +92,8 @@ class Track:
     last_seen: tuple[float, float] = (0.0, 0.0)
     history: list[tuple[float, float]] = field(default_factory=list)
     descriptor: np.ndarray | None = None
+    guessed: bool = False
+    min_confidence: float = 1.0
 
 
 def as_detections(detections: np.ndarray | None) -> np.ndarray:
@@ -123,6 +136,9 @@ class Tracker:
         assignment: str = "min_cost",
         edge_confidence: float | None = None,
         edge_band_px: float = 8.0,
+        fresh_motion: str = "zero",
+        guess_confidence: float = 0.5,
+        step_m: float | None = None,
     ) -> None:
         if max_distance <= 0:
             raise ConfigError(f"Tracker max_distance must be positive; got {max_distance}.")
@@ -163,6 +179,17 @@ class Tracker:
             raise ConfigError(f"tracker.edge_confidence must lie in [0, 1]; got {edge_confidence}.")
         self.edge_confidence = None if edge_confidence is None else float(edge_confidence)
         self.edge_band_px = float(edge_band_px)
+        if fresh_motion not in FRESH_MOTIONS:
+            raise ConfigError(
+                f"tracker.fresh_motion={fresh_motion!r} is not known; choose one of {FRESH_MOTIONS}."
+            )
+        self.fresh_motion = fresh_motion
+        if not 0.0 <= guess_confidence <= 1.0:
+            raise ConfigError(f"tracker.guess_confidence must lie in [0, 1]; got {guess_confidence}.")
+        self.guess_confidence = float(guess_confidence)
+        if step_m is not None and step_m <= 0:
+            raise ConfigError(f"tracker.step_m must be positive or null; got {step_m}.")
+        self.step_m = None if step_m is None else float(step_m)
         self._frame_size: tuple[int, int] | None = None
         self._band = self.edge_band_px
         if appearance is not None and not isinstance(appearance, AppearanceOptions):
@@ -225,6 +252,8 @@ class Tracker:
         self._band = self.edge_band_px + float(np.hypot(*self.last_motion[:, 2]))
         self._move_with_camera(self.last_motion)
         predicted = self._predict()
+        if self.fresh_motion == "coherent":
+            predicted = self._coherent(predicted, det)
         rows, cols = self._associate(predicted, det)
         matched_tracks = set(rows.tolist())
         for r, c in zip(rows, cols, strict=True):
@@ -273,6 +302,29 @@ class Tracker:
         if self.motion == "constant_velocity":
             pos = pos + np.array([(t.vx, t.vy) for t in self.tracks])
         return pos
+
+    def _coherent(self, predicted: np.ndarray, det: np.ndarray) -> np.ndarray:
+        """Predictions with a step from :mod:`dotloc.video.coherent_motion` for tracks seen once."""
+        if not self.tracks or det.shape[0] == 0:
+            return predicted
+        fresh = np.array([t.hits == 1 and t.missed == 0 for t in self.tracks])
+        if not fresh.any():
+            return predicted
+        known = np.array([t.hits >= 2 for t in self.tracks])
+        velocity = np.array([(t.vx, t.vy) for t in self.tracks])
+        if self.step_m is not None and self.px_per_m is not None:
+            search = self.step_m * self.px_per_m
+        else:
+            search = 3.0 * self.gate
+        out = predicted.copy()
+        steps = coherent_steps(
+            predicted[fresh], det[:, :2], predicted[known], velocity[known], search, SUPPORT * self.gate
+        )
+        out[fresh] += steps
+        moved = np.hypot(steps[:, 0], steps[:, 1]) > SUPPORT * self.gate
+        for i, guess in zip(np.nonzero(fresh)[0].tolist(), moved.tolist(), strict=True):
+            self.tracks[i].guessed = guess  # a guessed step needs a third detection to confirm
+        return out
 
     def _gates(self) -> tuple[np.ndarray, np.ndarray]:
         missed = np.array([t.missed for t in self.tracks], dtype=float)
@@ -377,10 +429,13 @@ class Tracker:
         track.x, track.y = float(det[0]), float(det[1])
         track.last_seen = (track.x, track.y)
         track.confidence = float(det[2])
+        track.min_confidence = min(track.min_confidence, track.confidence)
         track.hits += 1
         track.missed = 0
         track.detection_index = index
-        track.confirmed = track.confirmed or track.hits >= self.min_hits
+        doubtful = track.guessed and track.min_confidence < self.guess_confidence
+        needed = max(self.min_hits, 3) if doubtful else self.min_hits
+        track.confirmed = track.confirmed or track.hits >= needed
         if self._det_desc is not None and self.appearance is not None:
             new = self._det_desc[index]
             if track.descriptor is None or not np.isfinite(track.descriptor).all():
@@ -404,6 +459,7 @@ class Tracker:
             x=float(det[0]),
             y=float(det[1]),
             confidence=float(det[2]),
+            min_confidence=float(det[2]),
             detection_index=int(index),
             confirmed=self.min_hits <= 1 or self._confirm_at_edge(det),
             last_seen=(float(det[0]), float(det[1])),
