@@ -94,6 +94,34 @@ def test_stitching_links_a_gap_and_drops_weak_tracks():
     assert 4 not in out[:, 1]
 
 
+def test_long_gap_reidentification_links_only_unambiguous_returns():
+    # 10 px per metre. Person 1 walks 5 px (0.5 m/s) per frame over frames 1-6 and is seen
+    # again on the same line over frames 30-35 (id 2); person 3 stands at (400, 300) over
+    # frames 1-6 and again (id 4) over frames 31-36, 3 px away
+    walk = [[t, 1, 5 * t, 50, 0.9] for t in range(1, 7)]
+    walk += [[t, 2, 5 * t + 2, 50, 0.9] for t in range(30, 36)]
+    stand = [[t, 3, 400, 300, 0.9] for t in range(1, 7)]
+    stand += [[t, 4, 403, 300, 0.9] for t in range(31, 37)]
+    rows = np.array(walk + stand, float)
+    opts = StitchOptions(max_gap=3, long_gap=40, long_radius_m=1.0, long_drift_mps=0.05)
+    out = stitch_tracks(rows, None, 10.0, opts)
+    assert set(out[:, 1]) == {1, 3}
+    # a second person standing 4 px from the first one's return: no clear best, no link
+    other = [[t, 5, 400, 304, 0.9] for t in range(31, 37)]
+    out = stitch_tracks(np.vstack([rows, other]), None, 10.0, opts)
+    assert {3, 4, 5} <= set(out[:, 1]) and 2 not in out[:, 1]
+    # off without the altitude, with long_gap 0, and beyond long_gap
+    assert set(stitch_tracks(rows, None, None, opts)[:, 1]) == {1, 2, 3, 4}
+    assert set(stitch_tracks(rows, None, 10.0, StitchOptions(max_gap=3))[:, 1]) == {1, 2, 3, 4}
+    short = StitchOptions(max_gap=3, long_gap=20, long_radius_m=1.0, long_drift_mps=0.05)
+    assert set(stitch_tracks(rows, None, 10.0, short)[:, 1]) == {1, 2, 3, 4}
+    # one-row tracks have no line to extrapolate
+    blip = np.array([[1, 7, 600, 100, 0.9], [30, 8, 600, 100, 0.9]], float)
+    assert set(stitch_tracks(blip, None, 10.0, opts)[:, 1]) == {7, 8}
+    with pytest.raises(ConfigError, match="long_min_rows"):
+        StitchOptions(long_min_rows=1)
+
+
 def test_flight_transforms_follow_the_camera():
     # the camera moves so that ground points shift +10 px in x each frame
     step = np.array([[1.0, 0, 10], [0, 1.0, 0]])
