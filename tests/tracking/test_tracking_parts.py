@@ -118,6 +118,15 @@ def test_long_gap_reidentification_links_only_unambiguous_returns():
     # one-row tracks have no line to extrapolate
     blip = np.array([[1, 7, 600, 100, 0.9], [30, 8, 600, 100, 0.9]], float)
     assert set(stitch_tracks(blip, None, 10.0, opts)[:, 1]) == {7, 8}
+    # a person standing, one point jittered 3 px: the fitted line drifts 0.43 px per frame,
+    # 11 px by their return 25 frames later; placed where they stand, they are 0.5 px away
+    xs = [400, 400, 400, 400, 400, 403]
+    still = [[t, 9, x, 100, 0.9] for t, x in zip(range(1, 7), xs, strict=True)]
+    still += [[t, 10, 401, 100, 0.9] for t in range(31, 36)]
+    tight = {"max_gap": 3, "long_gap": 40, "long_radius_m": 0.3, "long_drift_mps": 0.01}
+    assert set(stitch_tracks(np.array(still, float), None, 10.0, StitchOptions(**tight))[:, 1]) == {9}
+    no_stand = StitchOptions(**tight, long_stand_mps=0.0)
+    assert set(stitch_tracks(np.array(still, float), None, 10.0, no_stand)[:, 1]) == {9, 10}
     with pytest.raises(ConfigError, match="long_min_rows"):
         StitchOptions(long_min_rows=1)
 

@@ -52,6 +52,7 @@ class StitchOptions:
     long_drift_mps: float = 0.1
     long_min_rows: int = 3
     long_ratio: float = 0.5
+    long_stand_mps: float = 0.25
 
     def __post_init__(self) -> None:
         if self.max_gap < 0 or self.min_length < 1 or self.velocity_frames < 1:
@@ -188,7 +189,9 @@ def _link_long(
     start ``max_gap + 1 .. long_gap`` frames later where the second begins within
     ``long_radius_m + long_drift_mps * gap`` metres of where the first was heading (its
     velocity fitted over the whole chain by least squares, so a walker's line is extrapolated,
-    not one noisy step). Both chains need ``long_min_rows`` rows, and a link is taken only where
+    not one noisy step; a chain slower than ``long_stand_mps`` is a person standing, placed at
+    the mean of its points, since a standing person's fitted drift of a few cm/s extrapolated
+    over 30 s would move them by a metre). Both chains need ``long_min_rows`` rows, and a link is taken only where
     it is the only candidate of both ends: in a crowd, where several people could be the one
     seen again, nothing is linked.
     """
@@ -211,6 +214,7 @@ def _link_long(
     tail = np.zeros((n, 2))
     vel = np.zeros((n, 2))
     ok = np.zeros(n, bool)
+    stand = opt.long_stand_mps * opt.frame_interval_s * scale  # pixels per frame
     for c, chain in enumerate(members):
         idx = np.concatenate([np.arange(start[t], start[t] + counts[t]) for t in chain])
         f, p = rows[idx, 0], xy[idx]
@@ -220,9 +224,12 @@ def _link_long(
         ok[c] = len(f) >= opt.long_min_rows and f[-1] > f[0]
         if ok[c]:
             slope = np.polyfit(f, p, 1)  # (2, 2): slope row, intercept row
-            vel[c] = slope[0]
-            tail[c] = slope[0] * f[-1] + slope[1]
-            head[c] = slope[0] * f[0] + slope[1]
+            if np.hypot(*slope[0]) < stand:  # standing: where they stand, not a noisy line
+                head[c] = tail[c] = p.mean(0)
+            else:
+                vel[c] = slope[0]
+                tail[c] = slope[0] * f[-1] + slope[1]
+                head[c] = slope[0] * f[0] + slope[1]
     base = opt.long_radius_m * scale
     grow = opt.long_drift_mps * opt.frame_interval_s * scale
     cands = [
