@@ -7,6 +7,9 @@ and state update), of the phase-correlation estimate on one ``--width`` x ``--he
 and, with ``--network``, of the Dot network (Pixel Distill stem, random weights, ``--encoder``)
 on that frame through ``predict_points``, for the ratio tracker / network on the same machine.
 
+``camera``: on synthetic flights, how far each standing person lands from where the next
+frame shows them under each camera-motion estimate (phase correlation, ECC, optical flow).
+
 ``ablation``: on synthetic flights (``python -m dotloc.data.synthetic.flights``), detections
 simulated from the ground truth (:mod:`dotloc.tracking.simulate`) or, with ``--ckpt``, from a
 trained checkpoint, the tracker variants of
@@ -15,6 +18,7 @@ trained checkpoint, the tracker variants of
 
     python benchmarks/bench_tracking.py speed --people 1000 --frames 30 --network --encoder mit_b0
     python -m dotloc.data.synthetic.flights --root data/flights --n 6 --frames 60 --seed 1
+    python benchmarks/bench_tracking.py camera --flights data/flights
     python benchmarks/bench_tracking.py ablation --flights data/flights
     python benchmarks/bench_tracking.py ablation --flights data/flights --ckpt best.ckpt
 """
@@ -47,23 +51,33 @@ FIXED = {**BASE, "assignment": "min_cost"}
 APPEARANCE = {**FIXED, "appearance": {"weight": 0.02}}
 EDGE = {**APPEARANCE, "edge_confidence": 0.8}
 MERGE = {"max_gap": 6, "radius_m": 0.5, "speed_mps": 0.7, "min_length": 1, "min_confidence": 0.0}
-WEAK = {**MERGE, "min_length": 3, "min_confidence": 0.4}
+ECC = {**EDGE, "compensate": "ecc"}
+COHERENT = {**ECC, "fresh_motion": "coherent", "guess_confidence": 0.3}
+TIGHT = {**COHERENT, "max_distance": 15.0, "velocity_smoothing": 0.3}
+LONG = {**MERGE, "long_gap": 40, "long_radius_m": 1.0, "long_drift_mps": 0.05}
+WEAK = {**LONG, "min_length": 3, "min_confidence": 0.4}
 # Each row adds one part to the one before (the anchors' table); the first two are the tracker
-# as it was before issue 17, without and with camera-motion compensation. The last two are
-# alternatives laid on the sixth row (tracker=dotloc_plus).
+# as it was before issue 17, without and with camera-motion compensation. The sixth row was
+# tracker=dotloc_plus until generator 4; the tenth is tracker=dotloc_plus now. The last three
+# are alternatives laid on the tenth.
 VARIANTS: list[tuple[str, dict, dict | None]] = [
     ("no camera-motion compensation (as it was)", {**BASE, "compensate": None}, None),
     ("dotloc tracker as it was (+ CMC)", dict(BASE), None),
     ("+ min-cost assignment (tracker=dotloc)", dict(FIXED), None),
     ("+ colour re-identification", dict(APPEARANCE), None),
     ("+ births at the frame edge from confidence (>= 0.8)", dict(EDGE), None),
-    ("+ unique-people merging (stitching; tracker=dotloc_plus)", dict(EDGE), dict(MERGE)),
+    ("+ unique-people merging (stitching; dotloc_plus before)", dict(EDGE), dict(MERGE)),
+    ("+ rotation-aware camera motion (ECC)", dict(ECC), dict(MERGE)),
+    ("+ coherent first steps", dict(COHERENT), dict(MERGE)),
+    ("+ 15 px gate, velocity smoothing 0.3", dict(TIGHT), dict(MERGE)),
+    ("+ long-gap re-identification (tracker=dotloc_plus)", dict(TIGHT), dict(LONG)),
     (
         "  dotloc_plus + cascade: tracks seen once search 2 m",
-        {**EDGE, "cascade": True, "new_gate_m": 2.0},
-        dict(MERGE),
+        {**TIGHT, "cascade": True, "new_gate_m": 2.0},
+        dict(LONG),
     ),
-    ("  dotloc_plus + deaths from confidence (weak tracks dropped)", dict(EDGE), dict(WEAK)),
+    ("  dotloc_plus + deaths from confidence (weak tracks dropped)", dict(TIGHT), dict(WEAK)),
+    ("  dotloc_plus + first steps up to 2 m (step_m: 2.0)", {**TIGHT, "step_m": 2.0}, dict(LONG)),
 ]
 
 
@@ -103,7 +117,8 @@ def run_speed(args: argparse.Namespace) -> dict:
     size = (args.width, args.height)
     frames = crowd_frames(args.people, args.frames + args.warmup, size)
     appearance = {"weight": 0.02} if args.appearance else None
-    tracker = Tracker(max_distance=20.0, compensate=None, appearance=appearance)
+    fresh = "coherent" if args.coherent else "zero"
+    tracker = Tracker(max_distance=20.0, compensate=None, appearance=appearance, fresh_motion=fresh)
     colour = None
     if args.appearance:  # a colour frame for the descriptors (camera motion is timed below)
         colour = (np.random.default_rng(2).random((args.height, args.width, 3)) * 255).astype(
@@ -116,9 +131,11 @@ def run_speed(args: argparse.Namespace) -> dict:
         if k >= args.warmup:
             times.append(1000 * (time.perf_counter() - start))
     rng = np.random.default_rng(1)
+    import cv2
+
     image = (rng.random((args.height, args.width)) * 255).astype(np.uint8)
-    image = np.ascontiguousarray(np.roll(image, 0, axis=1))
-    estimator = CameraMotionEstimator("phase_correlation")
+    image = np.ascontiguousarray(cv2.GaussianBlur(image, (0, 0), 2.0))  # texture, not noise
+    estimator = CameraMotionEstimator(args.compensate)
     estimator(image)
     cmc = []
     for k in range(max(3, args.frames // 5)):
@@ -128,7 +145,10 @@ def run_speed(args: argparse.Namespace) -> dict:
         cmc.append(1000 * (time.perf_counter() - start))
     result = {
         "people_per_frame": args.people,
-        "tracker": "dotloc_plus (colour re-identification)" if args.appearance else "dotloc",
+        "tracker": "dotloc"
+        + (" + colour re-identification" if args.appearance else "")
+        + (" + coherent first steps" if args.coherent else ""),
+        "camera_motion": args.compensate,
         "frame_size": list(size),
         "tracker_ms_per_frame": statistics.median(times),
         "camera_motion_ms_per_frame": statistics.median(cmc),
@@ -251,12 +271,17 @@ def run_ablation(args: argparse.Namespace) -> list[dict]:
                 )
             gts.append(seq.gt)
             preds.append(TrackSet(seq.name, seq.gt.length, out))
-        m = evaluate_tracks(gts, preds).metrics
+        report = evaluate_tracks(gts, preds)
+        m = report.metrics
         row = {
             "variant": label,
             "tracker": options,
             "stitch": stitch,
             "track_ms": float(np.mean(track_ms)),
+            "per_flight": [
+                {k: r[k] for k in ("sequence", "gt_ids", "pred_ids", "idsw", "hota")}
+                for r in report.per_sequence
+            ],
         }
         row.update({k: m[k] for k in SUMMARY_KEYS if k in m})
         rows.append(row)
@@ -267,6 +292,99 @@ def run_ablation(args: argparse.Namespace) -> list[dict]:
             f"{m['false_ids']} / {m['split_ids']} / {m['lost_gt_ids']} | {row['track_ms']:.1f} |",
             flush=True,
         )
+    add_factors(rows, args.reference)
+    return rows
+
+
+def add_factors(rows: list[dict], reference: str) -> None:
+    """Each row's Tr-nMAE and ID-switch factor against the ``reference`` row (how many times
+    lower), with paired bootstrap intervals over flights; printed as a second table."""
+    from dotloc.tracking.flight_intervals import factor_interval, rate_factor_interval
+
+    ref = next((r for r in rows if r["variant"] == reference), None)
+    if ref is None:
+        return
+
+    def errors(row):
+        flights = row["per_flight"]
+        rel = [abs(f["pred_ids"] - f["gt_ids"]) / max(f["gt_ids"], 1) for f in flights]
+        return np.array(rel), np.array([f["idsw"] for f in flights], float)
+
+    ref_rel, ref_sw = errors(ref)
+    print(f"\nFactors against {reference!r} (how many times lower; 95 % paired bootstrap over flights):\n")
+    print("| variant | Tr-nMAE factor | ID-SW factor |")
+    print("|---|---:|---:|")
+    for row in rows:
+        rel, sw = errors(row)
+        tr = factor_interval(ref_rel, rel)
+        idsw = rate_factor_interval(ref_sw, sw)
+        row["vs_reference"] = {"reference": reference, "tr_nmae": tr.as_dict(), "idsw": idsw.as_dict()}
+        print(
+            f"| {row['variant']} | {tr.estimate:.2f} [{tr.low:.2f}, {tr.high:.2f}] | "
+            f"{idsw.estimate:.2f} [{idsw.low:.2f}, {idsw.high:.2f}] |",
+            flush=True,
+        )
+
+
+def camera_residuals(sequence, methods: tuple[str, ...]) -> dict[str, np.ndarray]:
+    """Per method, how far each standing person's point lands from where the next frame shows
+    it (pixels) under the estimated camera motion; "standing": the inliers of a similarity
+    fitted to the ground truth's points of the people in both frames (RANSAC, 2 px). Under
+    ``"rotation"``: that similarity's rotation per frame pair (degrees)."""
+    import cv2
+
+    from dotloc.video.camera_motion import apply_affine
+
+    frames = sequence.gt.by_frame()
+    motions = {}
+    for method in methods:
+        estimator = CameraMotionEstimator(method)
+        motions[method] = [estimator(image).matrix for image in sequence.frames()]
+    out: dict[str, list[float]] = {m: [] for m in (*methods, "rotation")}
+    for t in range(1, len(frames)):
+        before = {int(r[1]): r[2:4] for r in frames[t - 1]}
+        after = {int(r[1]): r[2:4] for r in frames[t]}
+        both = [i for i in before if i in after]
+        if len(both) < 3:
+            continue
+        p = np.array([before[i] for i in both])
+        q = np.array([after[i] for i in both])
+        fit, inliers = cv2.estimateAffinePartial2D(p, q, method=cv2.RANSAC, ransacReprojThreshold=2.0)
+        if inliers is None:
+            continue
+        keep = inliers.ravel() == 1
+        out["rotation"].append(float(np.degrees(np.arctan2(fit[1, 0], fit[0, 0]))))
+        for method in methods:
+            moved = apply_affine(motions[method][t], p[keep])
+            out[method].extend(np.hypot(*(moved - q[keep]).T).tolist())
+    return {m: np.asarray(v) for m, v in out.items()}
+
+
+def run_camera(args: argparse.Namespace) -> list[dict]:
+    """Camera-motion residuals of each method on each flight (median, 90th, 99th percentile)."""
+    from dotloc.tracking.run import open_sequences
+
+    methods = ("phase_correlation", "ecc", "optical_flow")
+    rows = []
+    for seq in open_sequences(args.flights):
+        res = camera_residuals(seq, methods)
+        if res["rotation"].size == 0:
+            print(f"| {seq.name} | fewer than 3 people in two frames: no residuals |", flush=True)
+            continue
+        row = {"flight": seq.name, "rotation_deg_median": float(np.median(np.abs(res["rotation"])))}
+        for m in methods:
+            v = res[m]
+            row[m] = {
+                "median_px": float(np.median(v)),
+                "p90_px": float(np.percentile(v, 90)),
+                "p99_px": float(np.percentile(v, 99)),
+            }
+        rows.append(row)
+        cells = " | ".join(
+            f"{row[m]['median_px']:.1f} / {row[m]['p90_px']:.1f} / {row[m]['p99_px']:.1f}"
+            for m in methods
+        )
+        print(f"| {seq.name} | {row['rotation_deg_median']:.2f} | {cells} |", flush=True)
     return rows
 
 
@@ -312,6 +430,15 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     s.add_argument(
         "--appearance", action="store_true", help="the tracker with colour re-identification"
     )
+    s.add_argument(
+        "--coherent", action="store_true", help="the tracker with coherent first steps"
+    )
+    s.add_argument(
+        "--compensate",
+        default="phase_correlation",
+        choices=["phase_correlation", "ecc", "optical_flow"],
+        help="the camera-motion estimate to time",
+    )
     s.add_argument("--encoder", default="mit_b0")
     s.add_argument("--device", default="cpu")
     s.add_argument("--half", action="store_true")
@@ -328,6 +455,11 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     )
     a.add_argument("--only", nargs="*", default=None, help="variant labels to run")
     a.add_argument(
+        "--reference",
+        default="dotloc tracker as it was (+ CMC)",
+        help="the row the other rows' factors (Tr-nMAE, ID switches) are taken against",
+    )
+    a.add_argument(
         "--stitch",
         nargs="*",
         default=[],
@@ -341,7 +473,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         metavar="KEY=VALUE",
         help="change a numeric option of every row's tracker, e.g. max_distance=12",
     )
-    for q in (s, a):
+    c = sub.add_parser("camera", help="camera-motion residuals on synthetic flights")
+    c.add_argument("--flights", required=True, help="folder of MOTChallenge flight sequences")
+    for q in (s, a, c):
         q.add_argument("--json", type=Path, default=None, help="also write the results here")
     return p.parse_args(argv)
 
@@ -352,6 +486,13 @@ def main(argv: list[str] | None = None) -> None:
     if args.command == "speed":
         result = run_speed(args)
         print(json.dumps(result, indent=2))
+    elif args.command == "camera":
+        print(
+            "| flight | rotation per frame (deg, median) "
+            "| phase correlation: median / p90 / p99 px | ecc | optical flow |"
+        )
+        print("|---|---:|---:|---:|---:|")
+        result = run_camera(args)
     else:
         print(
             "| variant | HOTA | AssA | ID-SW | ID-SW / 100 GT ids | Tr-nMAE | Tr-MAE | MIAE | MOAE "

@@ -6,18 +6,28 @@
 #   edge_band_px plus the camera's motion) is a person at once, as people in view for a single
 #   frame of a moving drone are; 0.8 suits the simulated confidences: set it for your detector;
 # - unique-people merging: offline stitching of broken tracks in flight coordinates.
+# Added after (generator 4, chosen on flights of seed 1; docs/tracking.md, Results):
+# - rotation-aware camera motion: phase correlation refined to rotation + translation by ECC,
+#   also started from the previous frame's motion (a drone turns smoothly);
+# - coherent first steps: a track seen once is predicted by the step its neighbours share;
+# - a 15 px gate and slower velocity updates (0.3), which the two above made affordable;
+# - long-gap re-identification: stitching links people the drone comes back over, where the
+#   link is unambiguous.
 # Switched off because they did not pay there: the cascade for tracks seen once, births from
 # confidence everywhere, and dropping weak tracks.
 name: dotloc
-max_distance: 20.0      # gate in pixels around a track's prediction
+max_distance: 15.0      # gate in pixels around a track's prediction
 max_missed: 3
 min_hits: 2
 motion: constant_velocity
-compensate: phase_correlation
-velocity_smoothing: 0.5
+compensate: ecc         # phase correlation refined to rotation + translation
+velocity_smoothing: 0.3
+fresh_motion: coherent  # tracks seen once move by the step their neighbours share
+guess_confidence: 0.3   # a guessed first step confirms with two detections this confident, else three
+step_m: null            # the longest first step in metres; null: 3 gates (45 px), which beat 1.5-2.5 m on flights_a
 assignment: min_cost
 gate_m: null            # metres instead of max_distance for every track (needs the altitude)
-new_gate_m: 2.0         # metres a track seen once searches (with cascade: true): a walker's step at 1 fps
+new_gate_m: null        # metres a track seen once searches (with cascade: true; 2.0 in the ablation's row)
 cascade: false
 gate_growth: 0.0        # the gate widens by this fraction per missed frame
 birth_confidence: null  # e.g. 0.5: only confident detections start tracks
@@ -43,3 +53,9 @@ stitch:
   velocity_frames: 3
   min_length: 1         # tracks with fewer detections are dropped (3 in the ablation's last row)
   min_confidence: 0.0   # and tracks of lower mean confidence (0.4 there)
+  long_gap: 40          # frames: re-identify people the drone comes back over (needs the altitude)
+  long_radius_m: 1.0    # around the first track's line extrapolated to the second's start,
+  long_drift_mps: 0.05  #   growing by this per second of gap
+  long_min_rows: 3      # both tracks need this many rows (a line to extrapolate)
+  long_ratio: 0.5       # and each must be the other's best candidate by this ratio
+  long_stand_mps: 0.25  # slower tracks are people standing: placed at their mean, not extrapolated

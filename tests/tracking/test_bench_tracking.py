@@ -41,7 +41,7 @@ def test_ablation_applies_tracker_changes_to_every_dotloc_row(
     )
     labels = [
         "dotloc tracker as it was (+ CMC)",
-        "+ unique-people merging (stitching; tracker=dotloc_plus)",
+        "+ unique-people merging (stitching; dotloc_plus before)",
     ]
     out = tmp_path / "ablation.json"
     bench.main(
@@ -56,3 +56,25 @@ def test_ablation_applies_tracker_changes_to_every_dotloc_row(
     assert all(0.0 <= r["hota"] <= 1.0 for r in rows)
     table = capsys.readouterr().out
     assert table.count("\n| ") >= 2 and labels[1] in table
+    # each row's factors against the reference row (the first here): 1 for the reference
+    assert "Factors against 'dotloc tracker as it was (+ CMC)'" in table
+    ref = rows[0]["vs_reference"]["tr_nmae"]
+    assert ref["estimate"] == 1.0 and ref["ci"] == [1.0, 1.0]
+    flights = rows[1]["per_flight"]
+    assert len(flights) == 1 and flights[0]["gt_ids"] > 0
+
+
+def test_camera_residuals_on_a_tiny_flight(bench, tmp_path: Path, capsys) -> None:
+    write_flights(
+        tmp_path / "flights", flight_config(n_flights=1, seed=5, image_size=(256, 144)), n_frames=4
+    )
+    out = tmp_path / "camera.json"
+    bench.main(["camera", "--flights", str(tmp_path / "flights"), "--json", str(out)])
+    rows = json.loads(out.read_text())
+    table = capsys.readouterr().out
+    assert "| flight | rotation per frame" in table
+    assert len(rows) == 1
+    for row in rows:  # each method's residuals, in pixels, ordered
+        for method in ("phase_correlation", "ecc", "optical_flow"):
+            r = row[method]
+            assert 0.0 <= r["median_px"] <= r["p90_px"] <= r["p99_px"]
