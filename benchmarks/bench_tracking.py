@@ -58,7 +58,7 @@ LONG = {**MERGE, "long_gap": 40, "long_radius_m": 1.0, "long_drift_mps": 0.05}
 WEAK = {**LONG, "min_length": 3, "min_confidence": 0.4}
 # Each row adds one part to the one before (the anchors' table); the first two are the tracker
 # as it was before issue 17, without and with camera-motion compensation. The sixth row was
-# tracker=dotloc_plus until generator 4; the tenth is tracker=dotloc_plus now. The last three
+# tracker=dotloc_plus until generator 4; the tenth is tracker=dotloc_plus now. The last four
 # are alternatives laid on the tenth.
 VARIANTS: list[tuple[str, dict, dict | None]] = [
     ("no camera-motion compensation (as it was)", {**BASE, "compensate": None}, None),
@@ -78,6 +78,7 @@ VARIANTS: list[tuple[str, dict, dict | None]] = [
     ),
     ("  dotloc_plus + deaths from confidence (weak tracks dropped)", dict(TIGHT), dict(WEAK)),
     ("  dotloc_plus + first steps up to 2 m (step_m: 2.0)", {**TIGHT, "step_m": 2.0}, dict(LONG)),
+    ("  dotloc_plus + altitude-aware gate (gate_m: 0.5)", {**TIGHT, "gate_m": 0.5}, dict(LONG)),
 ]
 
 
