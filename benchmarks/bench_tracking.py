@@ -238,6 +238,9 @@ def run_ablation(args: argparse.Namespace) -> list[dict]:
     sequences = open_sequences(args.flights)
     cached = network_detections(args.ckpt, sequences) if args.ckpt else None
     rows = []
+    known = [v[0] for v in VARIANTS] + ["norfair (Kalman, + CMC)"]
+    if args.reference not in known:
+        raise SystemExit(f"--reference {args.reference!r} is not a row; choose one of {known}.")
     variants = VARIANTS if not args.only else [v for v in VARIANTS if v[0] in args.only]
     if args.norfair:
         variants = [
@@ -304,6 +307,7 @@ def add_factors(rows: list[dict], reference: str) -> None:
 
     ref = next((r for r in rows if r["variant"] == reference), None)
     if ref is None:
+        print(f"\nNo factors: the reference row {reference!r} was not run (add it to --only).")
         return
 
     def errors(row):

@@ -62,6 +62,10 @@ def test_ablation_applies_tracker_changes_to_every_dotloc_row(
     assert ref["estimate"] == 1.0 and ref["ci"] == [1.0, 1.0]
     flights = rows[1]["per_flight"]
     assert len(flights) == 1 and flights[0]["gt_ids"] > 0
+    with pytest.raises(SystemExit, match="--reference 'best' is not a row"):
+        bench.main(["ablation", "--flights", str(tmp_path / "flights"), "--reference", "best"])
+    bench.main(["ablation", "--flights", str(tmp_path / "flights"), "--only", labels[1]])
+    assert "the reference row 'dotloc tracker as it was (+ CMC)' was not run" in capsys.readouterr().out
 
 
 def test_camera_residuals_on_a_tiny_flight(bench, tmp_path: Path, capsys) -> None:

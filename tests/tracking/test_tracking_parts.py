@@ -129,6 +129,10 @@ def test_long_gap_reidentification_links_only_unambiguous_returns():
     assert set(stitch_tracks(np.array(still, float), None, 10.0, no_stand)[:, 1]) == {9, 10}
     with pytest.raises(ConfigError, match="long_min_rows"):
         StitchOptions(long_min_rows=1)
+    with pytest.raises(ConfigError, match="long_drift_mps"):
+        StitchOptions(long_drift_mps=-0.1)
+    with pytest.raises(ConfigError, match="long_ratio"):
+        StitchOptions(long_ratio=0.0)
 
 
 def test_flight_transforms_follow_the_camera():

@@ -59,6 +59,13 @@ class StitchOptions:
             raise ConfigError("stitch: max_gap >= 0, min_length >= 1, velocity_frames >= 1.")
         if self.long_gap < 0 or self.long_min_rows < 2:
             raise ConfigError("stitch: long_gap >= 0 and long_min_rows >= 2.")
+        if min(self.long_radius_m, self.long_drift_mps, self.long_stand_mps) < 0:
+            raise ConfigError(
+                "stitch: long_radius_m, long_drift_mps and long_stand_mps must be >= 0; got "
+                f"{self.long_radius_m}, {self.long_drift_mps}, {self.long_stand_mps}."
+            )
+        if not 0.0 < self.long_ratio <= 1.0:
+            raise ConfigError(f"stitch: long_ratio must lie in (0, 1]; got {self.long_ratio}.")
 
 
 def _as3(m: np.ndarray) -> np.ndarray:

@@ -73,8 +73,9 @@ class Track:
     ``missed`` counts consecutive frames without a detection (0 = seen in this frame, then
     ``detection_index`` is the row of that frame's detections); ``last_seen`` is the last
     detected position and ``history`` the last positions (coasting ones included), both moved
-    along with the camera, for velocity and for drawing tails. ``guessed``: the track was seen
-    once and predicted by a coherent-motion step (not where it was) in its last frame;
+    along with the camera, for velocity and for drawing tails. ``guessed``: while seen once, the
+    track was predicted by a coherent-motion step (not where it was); it stays set, so the
+    track confirms with a third detection unless its detections reach ``guess_confidence``.
     ``min_confidence`` is its least confident detection.
     """
 
