@@ -32,6 +32,19 @@ def test_count_errors_by_hand() -> None:
         count_errors([1, 2], [1])
 
 
+def test_count_errors_do_not_depend_on_the_order_of_images() -> None:
+    # per-image relative errors whose float sum changes with the order of summation
+    rng = np.random.default_rng(0)
+    gt = rng.integers(0, 40, 101)
+    pred = gt + rng.integers(-9, 10, 101)
+    first = count_errors(pred, gt)
+    rel = np.abs(pred - gt) / (gt + 1.0)
+    assert first.nmae == math.fsum(rel.tolist()) / 101  # exactly rounded, then divided
+    for seed in range(20):
+        order = np.random.default_rng(seed).permutation(101)
+        assert count_errors(pred[order], gt[order]) == first
+
+
 def test_frame_counts_per_image_and_per_sequence() -> None:
     frames = [
         Frame("a", 0, [[1, 1], [2, 2]], [[1, 1, 0.9]]),

@@ -145,6 +145,20 @@ def test_merged_ranks_equal_one_metric_fed_everything_once() -> None:
     assert flat(rank0.compute()) == pytest.approx(flat(single.compute()), nan_ok=True)
 
 
+def test_merged_ranks_give_exactly_the_numbers_of_one_process() -> None:
+    """No tolerance: the frames are scored in dataset-index order and every mean is an
+    exactly rounded sum, so the gathered order of the ranks (and the CPU) cannot move a digit."""
+    samples = dataset(n=25, seed=3)
+    single = LocalizationMetrics()
+    feed(single, samples)
+    rank0, rank1 = LocalizationMetrics(), LocalizationMetrics()
+    feed(rank0, samples[0::2])
+    feed(rank1, samples[1::2] + samples[:1])  # the sampler's padding repeats sample 0
+    rank1.merge_state(rank0)  # rank 1's samples first: another order than one process's
+    assert [f.name for f in rank1.frames()] == [f"dataset index {k}" for k in range(25)]
+    assert flat(rank1.compute()) == flat(single.compute())
+
+
 class FakeGather:
     """Stands in for all_gather in torchmetrics' own sync: each state tensor of this rank is
     "gathered" with the matching state of the other rank, in the order torchmetrics visits

@@ -6,8 +6,10 @@ The normalised MAE divides each image's absolute error by its true count plus on
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from statistics import fmean
 
 import numpy as np
 
@@ -47,10 +49,11 @@ def count_errors(pred_counts: Sequence[float], gt_counts: Sequence[float]) -> Co
     if pred.size == 0:
         return CountErrors(float("nan"), float("nan"), float("nan"), 0)
     err = np.abs(pred - gt)
+    # exactly rounded sums: the same value whatever the frame order or the CPU's SIMD width
     return CountErrors(
-        mae=float(err.mean()),
-        rmse=float(np.sqrt(np.mean(err**2))),
-        nmae=float(np.mean(err / (gt + 1.0))),
+        mae=fmean(err.tolist()),
+        rmse=math.sqrt(fmean((err**2).tolist())),
+        nmae=fmean((err / (gt + 1.0)).tolist()),
         n_images=int(pred.size),
     )
 

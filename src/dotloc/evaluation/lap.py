@@ -39,8 +39,10 @@ the toolkit-mode default. Strict mode defaults to 11 values from 0.5 % to 3.0 % 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
+from statistics import fmean
 from typing import Literal
 
 import numpy as np
@@ -76,7 +78,7 @@ def voc_ap(recall: np.ndarray, precision: np.ndarray) -> float:
     mpre = np.concatenate(([0.0], np.asarray(precision, dtype=np.float64), [0.0]))
     mpre[1:] = np.maximum.accumulate(mpre[::-1])[::-1][1:]
     steps = np.flatnonzero(mrec[1:] != mrec[:-1]) + 1
-    return float(np.sum((mrec[steps] - mrec[steps - 1]) * mpre[steps]))
+    return math.fsum(((mrec[steps] - mrec[steps - 1]) * mpre[steps]).tolist())
 
 
 def ap_from_ranked(tp_ranked: np.ndarray, n_gt: int, block_ends: np.ndarray | None = None) -> float:
@@ -365,7 +367,7 @@ def evaluate_lap(
         for code, (seq, s) in enumerate(list(summaries.items())):
             if s.evaluated:
                 s_ap = curve(np.flatnonzero(ranked.sequence == code), s.n_gt)
-                summaries[seq] = replace(s, ap=s_ap, lmap=float(np.mean(list(s_ap.values()))))
+                summaries[seq] = replace(s, ap=s_ap, lmap=fmean(s_ap.values()))
 
     frames = ranked.frames
     return LapResult(
@@ -373,7 +375,7 @@ def evaluate_lap(
         relative=relative,
         thresholds=keys,
         ap=ap,
-        lmap=float(np.mean(list(ap.values()))),
+        lmap=fmean(ap.values()),
         n_frames=len(ranked.evaluated),
         n_gt=n_gt,
         n_pred=n_pred,

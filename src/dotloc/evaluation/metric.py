@@ -137,7 +137,8 @@ class LocalizationMetrics(Metric):
         return value.detach().cpu().numpy().astype(dtype, copy=False).reshape(-1)
 
     def frames(self) -> list[Frame]:
-        """The accumulated samples as :class:`Frame` records, one per dataset index."""
+        """The accumulated samples as :class:`Frame` records, one per dataset index, in index
+        order."""
         pred_values = self._state_array("pred_values", np.float64)
         gt_values = self._state_array("gt_values", np.float64)
         pred_n = self._state_array("pred_counts", np.int64)
@@ -156,9 +157,11 @@ class LocalizationMetrics(Metric):
             )
         pred_off = np.concatenate(([0], np.cumsum(pred_n))) * 3
         gt_off = np.concatenate(([0], np.cumsum(gt_n))) * 2
+        # in dataset-index order, whatever order the ranks' states were gathered in, so that
+        # one process and DDP score the same frames in the same order
         _, first = np.unique(idx, return_index=True)
         out = []
-        for k in np.sort(first):
+        for k in first:
             out.append(
                 Frame(
                     int(seq[k]),

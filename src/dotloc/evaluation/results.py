@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from statistics import fmean
 from typing import Any
 
-import numpy as np
 
 from dotloc.errors import DataError
 from dotloc.evaluation.bootstrap import Interval, lmap_interval
@@ -150,7 +150,7 @@ class EvaluationResult:
                 "n_gt": sum(len(f.gt) for f in frames),
                 "n_pred": sum(len(f.pred) for f in frames),
                 "evaluated": evaluated,
-                "lmap": float(np.mean([summary.ap[t] for t in self.thresholds]))
+                "lmap": fmean(summary.ap[t] for t in self.thresholds)
                 if evaluated
                 else None,
             }

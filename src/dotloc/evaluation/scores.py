@@ -29,10 +29,10 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
+from statistics import fmean
 from functools import partial
 from typing import Any
 
-import numpy as np
 
 from dotloc.errors import ConfigError
 from dotloc.evaluation.counting import CountErrors, frame_count_errors
@@ -69,7 +69,7 @@ class Scores:
     @property
     def lmap(self) -> float:
         """L-mAP (percent): the mean AP over ``thresholds``."""
-        return float(np.mean([self.lap.ap_at(t) for t in self.thresholds]))
+        return fmean(self.lap.ap_at(t) for t in self.thresholds)
 
     @property
     def ap(self) -> dict[int | float, float]:

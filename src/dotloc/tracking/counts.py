@@ -24,6 +24,9 @@ without GT people has no relative error: it is left out of Tr-nMAE and WRAE (and
 
 from __future__ import annotations
 
+import math
+from statistics import fmean
+
 import numpy as np
 
 from dotloc.errors import DataError
@@ -47,14 +50,15 @@ def flight_count_metrics(
     rel = err[has_gt] / gt[has_gt]
     weights = frames[has_gt] / frames[has_gt].sum() if has_gt.any() else np.zeros(0)
     nan = float("nan")
+    # exactly rounded sums (math.fsum): the same on every CPU and in every sequence order
     return {
-        "tr_mae": float(err.mean()),
+        "tr_mae": fmean(err.tolist()),
         "tr_mae_std": float(err.std()),
-        "tr_nmae": float(rel.mean()) if len(rel) else nan,
+        "tr_nmae": fmean(rel.tolist()) if len(rel) else nan,
         "tr_nmae_std": float(rel.std()) if len(rel) else nan,
-        "video_mae": float(err.mean()),
-        "video_rmse": float(np.sqrt(np.mean((pred - gt) ** 2))),
-        "video_wrae": float(100.0 * np.sum(weights * rel)) if len(rel) else nan,
+        "video_mae": fmean(err.tolist()),
+        "video_rmse": math.sqrt(fmean(((pred - gt) ** 2).tolist())),
+        "video_wrae": 100.0 * math.fsum((weights * rel).tolist()) if len(rel) else nan,
         "n_sequences_without_gt": int((~has_gt).sum()),
     }
 
@@ -97,6 +101,6 @@ def flow_metrics(
     outflow = np.concatenate(out_err) if out_err else np.zeros(0)
     nan = float("nan")
     return {
-        "video_miae": float(inflow.mean()) if inflow.size else nan,
-        "video_moae": float(outflow.mean()) if outflow.size else nan,
+        "video_miae": fmean(inflow.tolist()) if inflow.size else nan,
+        "video_moae": fmean(outflow.tolist()) if outflow.size else nan,
     }
