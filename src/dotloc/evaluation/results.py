@@ -13,7 +13,6 @@ from dataclasses import dataclass, field
 from statistics import fmean
 from typing import Any
 
-
 from dotloc.errors import DataError
 from dotloc.evaluation.bootstrap import Interval, lmap_interval
 from dotloc.evaluation.counting import CountErrors, count_errors_by_sequence

@@ -29,10 +29,9 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
-from statistics import fmean
 from functools import partial
+from statistics import fmean
 from typing import Any
-
 
 from dotloc.errors import ConfigError
 from dotloc.evaluation.counting import CountErrors, frame_count_errors
