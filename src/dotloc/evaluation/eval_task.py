@@ -16,6 +16,7 @@ from typing import Any
 from omegaconf import OmegaConf
 from rich.console import Console
 
+from dotloc.checkpoint_path import checkpoint_option
 from dotloc.errors import ConfigError
 from dotloc.evaluation.bootstrap import UNITS
 from dotloc.evaluation.evaluate import evaluate_blob, evaluate_checkpoint, evaluate_predictions
@@ -95,7 +96,7 @@ def evaluate_config(cfg: Any) -> tuple[str, EvaluationResult]:
             progress=progress,
         )
     return which, evaluate_checkpoint(
-        cfg.ckpt,
+        checkpoint_option(cfg),
         data,
         cfg.split,
         device=cfg.device,

@@ -12,6 +12,7 @@ from pathlib import Path
 from omegaconf import DictConfig, OmegaConf
 
 from dotloc.checkpoint import load_model
+from dotloc.checkpoint_path import checkpoint_option
 from dotloc.errors import ConfigError
 from dotloc.inference.onnx_export import DEFAULT_SIZE, export_onnx, training_size
 
@@ -43,7 +44,7 @@ def run_export(cfg: DictConfig) -> Path:
         raise ConfigError(f"opset must be a positive integer (17 works); got {opset!r}.")
     sizes = {key: _size(cfg, key) for key in ("height", "width")}
     flags = {key: _flag(cfg, key) for key in ("all_heads", "dynamic_hw", "check")}
-    ckpt = Path(str(cfg.ckpt)).expanduser()
+    ckpt = checkpoint_option(cfg)
     out = Path(str(cfg.out)).expanduser() if cfg.get("out") else ckpt.with_suffix(".onnx")
     if out.is_dir():
         raise ConfigError(f"out={out} is a folder; give the .onnx file to write, e.g. {out / 'model.onnx'}.")

@@ -20,6 +20,7 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
+from dotloc.checkpoint_path import checkpoint_option
 from dotloc.data.images import max_pixels_limit
 from dotloc.errors import ConfigError
 from dotloc.inference.detectors import Detector, build_detector
@@ -170,7 +171,7 @@ def detector_from_config(cfg: DictConfig | Mapping[str, Any]) -> tuple[Detector,
     """The detector a predict-style config names (``ckpt=``, ``onnx=`` or ``baseline=``, with
     its strategy and extraction options): used by src/predict.py and src/track.py."""
     return build_detector(
-        ckpt=cfg.get("ckpt"),
+        ckpt=checkpoint_option(cfg),
         onnx=cfg.get("onnx"),
         baseline=cfg.get("baseline"),
         blob=_plain(cfg.get("blob")),
