@@ -19,15 +19,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from dotloc.data.synthetic import drawing as D
-from dotloc.data.synthetic.palettes import _BRIGHT
-
-if TYPE_CHECKING:  # pragma: no cover
-    from dotloc.data.synthetic.world import _Builder
+from dotloc.data.synthetic import objects
+from dotloc.data.synthetic.canvas import WorldBuilder
+from dotloc.data.synthetic.objects import pick_colour
+from dotloc.data.synthetic.palettes import BRIGHT
 
 _HAIRISH = [
     (20, 18, 18),
@@ -38,14 +37,15 @@ _HAIRISH = [
     (230, 230, 228),
 ]
 # the people's saturated clothing colours, so no colour alone tells a person from a thing
-_SATURATED = [*_BRIGHT, (235, 235, 235), (30, 30, 34)]
+_SATURATED = [*BRIGHT, (235, 235, 235), (30, 30, 34)]
 
 
 def _pick(rng: np.random.Generator, pool) -> np.ndarray:
-    return np.asarray(pool[int(rng.integers(len(pool)))], np.float64) * rng.uniform(0.85, 1.1)
+    """A colour of ``pool``, 0.85..1.1 times as bright."""
+    return pick_colour(rng, pool) * rng.uniform(0.85, 1.1)
 
 
-def manhole(b: _Builder, p: np.ndarray) -> None:
+def manhole(b: WorldBuilder, p: np.ndarray) -> None:
     """A round (0.6..0.8 m) or square dark cover with a rim, flat on the ground."""
     rng = b.rng
     r = b.m(rng.uniform(0.3, 0.4))
@@ -64,7 +64,7 @@ def manhole(b: _Builder, p: np.ndarray) -> None:
     b.markings.append(draw)
 
 
-def speck(b: _Builder, p: np.ndarray, bright: bool = False) -> None:
+def speck(b: WorldBuilder, p: np.ndarray, bright: bool = False) -> None:
     """A flat speck of 0.05..0.25 m: gum or a stain (dark), paper or a plastic lid (bright)."""
     rng = b.rng
     r = max(b.m(rng.uniform(0.03, 0.13)), 0.5)
@@ -81,7 +81,7 @@ def speck(b: _Builder, p: np.ndarray, bright: bool = False) -> None:
     b.markings.append(draw)
 
 
-def head_blob(b: _Builder, p: np.ndarray) -> None:
+def head_blob(b: WorldBuilder, p: np.ndarray) -> None:
     """A head-sized (0.12..0.3 m) blob in a hair colour with a small shadow: a ball, a stone."""
     rng = b.rng
     r = b.m(rng.uniform(0.06, 0.15))
@@ -90,7 +90,7 @@ def head_blob(b: _Builder, p: np.ndarray) -> None:
     b.low.append(lambda img: D.circle(img, p, r, D.colour_tuple(col)))
 
 
-def orphan_shadow(b: _Builder, p: np.ndarray) -> None:
+def orphan_shadow(b: WorldBuilder, p: np.ndarray) -> None:
     """The shadow of a person who is outside the canvas, or of a statue: a shadow, no person."""
     rng = b.rng
     height = rng.uniform(1.5, 1.9)
@@ -101,7 +101,7 @@ def orphan_shadow(b: _Builder, p: np.ndarray) -> None:
     D.circle(b.shadow, p + 0.96 * off, b.m(0.08), 255)
 
 
-def shape(b: _Builder, p: np.ndarray) -> None:
+def shape(b: WorldBuilder, p: np.ndarray) -> None:
     """A person-sized (0.2..0.6 m) shape in a saturated or neutral colour: a sign, a box, a mat."""
     rng = b.rng
     size = b.m(rng.uniform(0.2, 0.6))
@@ -127,7 +127,7 @@ def shape(b: _Builder, p: np.ndarray) -> None:
         b.cast_disc(p, size / 2, rng.uniform(0.2, 1.0), pole_px=0)
 
 
-def chair(b: _Builder, p: np.ndarray) -> None:
+def chair(b: WorldBuilder, p: np.ndarray) -> None:
     """A café chair (0.45 m) seen from above: seat and backrest, four thin legs' shadow."""
     rng = b.rng
     s = b.m(rng.uniform(0.4, 0.5))
@@ -150,7 +150,7 @@ def chair(b: _Builder, p: np.ndarray) -> None:
     b.low.append(draw)
 
 
-def dog(b: _Builder, p: np.ndarray) -> None:
+def dog(b: WorldBuilder, p: np.ndarray) -> None:
     """A dog from above: a 0.5..0.9 m body ellipse with a small head at one end."""
     rng = b.rng
     length = b.m(rng.uniform(0.5, 0.9))
@@ -166,7 +166,7 @@ def dog(b: _Builder, p: np.ndarray) -> None:
     b.low.append(draw)
 
 
-def marking(b: _Builder, p: np.ndarray) -> None:
+def marking(b: WorldBuilder, p: np.ndarray) -> None:
     """A painted road marking: a dash, an arrow head or a stop bar (white or yellow)."""
     rng = b.rng
     col = (230, 230, 225) if rng.random() < 0.7 else (225, 195, 60)
@@ -191,7 +191,7 @@ def marking(b: _Builder, p: np.ndarray) -> None:
     b.markings.append(draw)
 
 
-def crate(b: _Builder, p: np.ndarray) -> None:
+def crate(b: WorldBuilder, p: np.ndarray) -> None:
     """A market crate (0.4..0.6 m) with produce-coloured contents."""
     rng = b.rng
     s = b.m(rng.uniform(0.4, 0.6))
@@ -208,7 +208,7 @@ def crate(b: _Builder, p: np.ndarray) -> None:
     b.low.append(draw)
 
 
-def table(b: _Builder, p: np.ndarray) -> None:
+def table(b: WorldBuilder, p: np.ndarray) -> None:
     """A stall or picnic table (1.2..2 m x 0.7 m)."""
     rng = b.rng
     length, width = b.m(rng.uniform(1.2, 2.0)), b.m(0.7)
@@ -220,7 +220,7 @@ def table(b: _Builder, p: np.ndarray) -> None:
     b.low.append(lambda img: D.polygon(img, poly, D.colour_tuple(col)))
 
 
-def cone(b: _Builder, p: np.ndarray) -> None:
+def cone(b: WorldBuilder, p: np.ndarray) -> None:
     """A traffic cone from above: an orange disc with a white ring and a tip."""
     rng = b.rng
     r = b.m(rng.uniform(0.15, 0.22))
@@ -234,7 +234,7 @@ def cone(b: _Builder, p: np.ndarray) -> None:
     b.low.append(draw)
 
 
-def parasol(b: _Builder, p: np.ndarray) -> None:
+def parasol(b: WorldBuilder, p: np.ndarray) -> None:
     """A market parasol (2..3 m) on a pole: it hides the people under it (an occluder)."""
     rng = b.rng
     r = b.m(rng.uniform(1.0, 1.5))
@@ -253,31 +253,15 @@ def parasol(b: _Builder, p: np.ndarray) -> None:
     b.tall.append(draw)
 
 
-def _bin(b: _Builder, p: np.ndarray) -> None:
-    b.bin(p)
+def _car(b: WorldBuilder, p: np.ndarray) -> None:
+    objects.car(b, p, b.rng.uniform(0, math.pi))
 
 
-def _bollard(b: _Builder, p: np.ndarray) -> None:
-    b.bollard(p)
-
-
-def _lamp(b: _Builder, p: np.ndarray) -> None:
-    b.lamp(p)
-
-
-def _bush(b: _Builder, p: np.ndarray) -> None:
-    b.bush(p)
-
-
-def _car(b: _Builder, p: np.ndarray) -> None:
-    b.car(p, b.rng.uniform(0, math.pi))
-
-
-PLACERS: dict[str, Callable[[_Builder, np.ndarray], None]] = {
-    "bin": _bin,
-    "bollard": _bollard,
-    "lamp": _lamp,
-    "bush": _bush,
+PLACERS: dict[str, Callable[[WorldBuilder, np.ndarray], None]] = {
+    "bin": objects.bin,
+    "bollard": objects.bollard,
+    "lamp": objects.lamp,
+    "bush": objects.bush,
     "car": _car,
     "manhole": manhole,
     "speck_dark": speck,
@@ -336,7 +320,7 @@ DISTRACTOR_SETS: dict[str, dict[str, float]] = {
 }
 
 
-def scatter_distractors(b: _Builder, family: str, density: float = 1.0) -> dict[str, int]:
+def scatter_distractors(b: WorldBuilder, family: str, density: float = 1.0) -> dict[str, int]:
     """Place the distractors of ``family`` over the world; returns how many of each kind."""
     rng = b.rng
     placed = {}

@@ -23,7 +23,8 @@ import numpy as np
 
 _DARK = [(25, 25, 30), (40, 40, 50), (30, 35, 60), (62, 62, 64), (70, 50, 40), (45, 55, 40)]
 _LIGHT = [(232, 232, 230), (200, 200, 195), (210, 198, 168), (180, 190, 205), (225, 215, 190)]
-_BRIGHT = [
+#: saturated clothing colours (distractors share them, so no colour alone tells a person)
+BRIGHT = [
     (200, 40, 40),
     (40, 80, 180),
     (230, 200, 40),
@@ -37,6 +38,7 @@ _LEGS = [(50, 60, 90), (28, 28, 32), (90, 90, 95), (190, 175, 140), (200, 160, 1
 _HAIR_DARK = [(20, 18, 18), (35, 28, 24), (50, 35, 25)]
 _HAIR_BROWN = [(95, 65, 40), (120, 85, 55)]
 _HAIR_LIGHT = [(190, 160, 100), (215, 190, 130), (150, 150, 150), (200, 200, 198)]
+_HAIR_POOLS = (tuple(_HAIR_DARK), tuple(_HAIR_BROWN), tuple(_HAIR_LIGHT))
 _SKIN = [(235, 200, 170), (215, 170, 135), (180, 130, 95), (120, 80, 55), (90, 60, 45)]
 
 
@@ -71,12 +73,12 @@ def _pastel(rng: np.random.Generator, n: int) -> np.ndarray:
 
 PALETTES: dict[str, Palette] = {
     "everyday": Palette(
-        tops=(tuple(_DARK), tuple(_LIGHT), tuple(_BRIGHT)),
+        tops=(tuple(_DARK), tuple(_LIGHT), tuple(BRIGHT)),
         top_weights=(0.45, 0.2, 0.35),
         legs=tuple(_LEGS),
-        hair=(tuple(_HAIR_DARK), tuple(_HAIR_BROWN), tuple(_HAIR_LIGHT)),
+        hair=_HAIR_POOLS,
         hair_weights=(0.55, 0.25, 0.2),
-        hats=tuple(_DARK + _LIGHT + _BRIGHT),
+        hats=tuple(_DARK + _LIGHT + BRIGHT),
         hat_p=0.12,
         brim_p=0.4,
         hood_p=0.04,
@@ -86,10 +88,10 @@ PALETTES: dict[str, Palette] = {
         umbrellas=((20, 20, 24), (40, 60, 140), (170, 30, 40)),
     ),
     "winter": Palette(
-        tops=(tuple(_DARK), ((90, 90, 95), (110, 85, 60), (70, 80, 70)), tuple(_BRIGHT[:4])),
+        tops=(tuple(_DARK), ((90, 90, 95), (110, 85, 60), (70, 80, 70)), tuple(BRIGHT[:4])),
         top_weights=(0.65, 0.2, 0.15),
         legs=((28, 28, 32), (40, 45, 70), (50, 60, 90), (70, 70, 72)),
-        hair=(tuple(_HAIR_DARK), tuple(_HAIR_BROWN), tuple(_HAIR_LIGHT)),
+        hair=_HAIR_POOLS,
         hair_weights=(0.5, 0.25, 0.25),
         hats=(
             (235, 235, 232),
@@ -109,10 +111,10 @@ PALETTES: dict[str, Palette] = {
         umbrellas=((20, 20, 24), (30, 40, 90), (150, 30, 40), (90, 90, 96), (200, 180, 40)),
     ),
     "summer": Palette(
-        tops=(tuple(_LIGHT + [(245, 245, 245)]), tuple(_BRIGHT), tuple(_DARK[:3])),
+        tops=(tuple(_LIGHT + [(245, 245, 245)]), tuple(BRIGHT), tuple(_DARK[:3])),
         top_weights=(0.45, 0.4, 0.15),
         legs=((190, 175, 140), (200, 160, 130), (90, 120, 170), (230, 225, 215), (50, 60, 90)),
-        hair=(tuple(_HAIR_DARK), tuple(_HAIR_BROWN), tuple(_HAIR_LIGHT)),
+        hair=_HAIR_POOLS,
         hair_weights=(0.35, 0.3, 0.35),
         hats=((240, 240, 238), (220, 200, 150), (200, 40, 40), (40, 80, 180), (30, 30, 34)),
         hat_p=0.25,
@@ -124,12 +126,12 @@ PALETTES: dict[str, Palette] = {
         umbrellas=((240, 240, 238), (230, 120, 40), (60, 160, 200)),
     ),
     "uniform": Palette(
-        tops=(tuple(_DARK), tuple(_LIGHT), tuple(_BRIGHT)),
+        tops=(tuple(_DARK), tuple(_LIGHT), tuple(BRIGHT)),
         top_weights=(0.4, 0.25, 0.35),
         legs=tuple(_LEGS),
-        hair=(tuple(_HAIR_DARK), tuple(_HAIR_BROWN), tuple(_HAIR_LIGHT)),
+        hair=_HAIR_POOLS,
         hair_weights=(0.5, 0.25, 0.25),
-        hats=tuple(_LIGHT + _BRIGHT),
+        hats=tuple(_LIGHT + BRIGHT),
         hat_p=0.2,
         brim_p=0.5,
         hood_p=0.05,
@@ -143,7 +145,7 @@ PALETTES: dict[str, Palette] = {
         tops=(tuple(_LIGHT), tuple(_DARK[:2])),
         top_weights=(0.3, 0.1),
         legs=((170, 170, 175), (150, 160, 185), (200, 190, 170), (120, 120, 125)),
-        hair=(tuple(_HAIR_DARK), tuple(_HAIR_BROWN), tuple(_HAIR_LIGHT)),
+        hair=_HAIR_POOLS,
         hair_weights=(0.3, 0.3, 0.4),
         hats=((230, 230, 228), (210, 190, 200), (190, 210, 220)),
         hat_p=0.15,

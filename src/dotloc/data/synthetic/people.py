@@ -20,16 +20,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from dotloc.data.synthetic import drawing as D
-
-if TYPE_CHECKING:  # pragma: no cover
-    from dotloc.data.synthetic.crowd import Crowd
-
-STAND, SIT, LIE = 0, 1, 2
+from dotloc.data.synthetic.crowd_record import LIE, SIT, STAND, Crowd, head_offset_m
 
 
 @dataclass(frozen=True)
@@ -67,11 +62,6 @@ PERSON_MODELS: dict[str, PersonModel] = {
 
 def _c(rgb) -> tuple[int, int, int]:
     return D.colour_tuple(rgb)
-
-
-def head_offset_m(pose: np.ndarray) -> np.ndarray:
-    """How far ahead of the body point the head sits, in (scaled) metres, by pose."""
-    return np.select([pose == LIE, pose == SIT], [0.82, 0.02], 0.026)
 
 
 def draw_shadows(
@@ -282,3 +272,15 @@ def draw_people(
                 a = heading[k] + j * math.pi / 4
                 d = np.array([math.cos(a), math.sin(a)]) * 0.5 * unit
                 D.line(layer, heads[k] - d, heads[k] + d, max(0.03 * unit, 0.5), _c(colour * 0.75))
+
+
+__all__ = [
+    "LIE",
+    "PERSON_MODELS",
+    "SIT",
+    "STAND",
+    "PersonModel",
+    "draw_people",
+    "draw_shadows",
+    "head_offset_m",
+]
