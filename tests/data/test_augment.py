@@ -66,7 +66,8 @@ def test_geometric_pipeline_keeps_points_on_dots() -> None:
     for _ in range(30):
         out, kept = augment(compose, image, points)
         assert out.shape == (72, 128, 3) and kept.dtype == np.float32
-        assert (kept >= 0).all() and (kept[:, 0] <= 127).all() and (kept[:, 1] <= 71).all()
+        # inside the picture: pixel 127 spans x in [127, 128)
+        assert (kept >= 0).all() and (kept[:, 0] < 128).all() and (kept[:, 1] < 72).all()
         assert (brightness_at(out, kept) > 100).all()
 
 

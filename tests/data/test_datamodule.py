@@ -43,7 +43,12 @@ def test_train_batch(upcount: Path) -> None:
     assert dm.factor == 4 and dm.image_size == (64, 48) and dm.mask_size == (16, 12)
     assert (dm.mean, dm.std) == DATASET_STATS["upcount"]
     batch = next(iter(dm.train_dataloader()))
-    assert batch["image"].shape == (2, 3, 48, 64) and batch["image"].dtype == torch.float32
+    # uint8: noise, colour and gamma (augment.photometric=device) and normalisation on the device
+    assert batch["image"].shape == (2, 3, 48, 64) and batch["image"].dtype == torch.uint8
+    assert batch["content_size"].tolist() == [[64, 40], [64, 40]]
+    assert (batch["image"][:, :, 40:] == 0).all()  # the padding to 64 x 48
+    cpu = module(upcount, augment={"photometric": "cpu"})
+    assert next(iter(cpu.train_dataloader()))["image"].dtype == torch.float32
     assert len(batch["points"]) == 2 and all(
         p.dtype == torch.float32 and p.shape[1] == 2 for p in batch["points"]
     )

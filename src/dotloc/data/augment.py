@@ -15,6 +15,11 @@ input (``canvas_fill``: replicate, or black). Trained on one frame size, a netwo
 learns where the frame ends and the padding starts, and fires along that edge on frames of any
 other size; with the canvas the frame's edge and the padding's phase move from sample to sample.
 
+Noise, colour and gamma move no point: with ``photometric: device`` (the default) they run on
+the uint8 batch once it is on the device (:mod:`dotloc.data.device_augment`, same
+distributions), and the loader workers keep the transforms that move pixels and points;
+``photometric: cpu`` runs them here, in the workers.
+
 Every probability and range is a field of :class:`AugmentConfig` (``augment:`` in the data
 config). Note that the crop's ``ratio`` is its width / height, as in albumentations: with the
 authors' (1, 1) the crop is square and is stretched to the 16:9 network input.
@@ -50,6 +55,10 @@ AUTHORS_GAUSS_STD = (10**0.5 / 255, 50**0.5 / 255)
 #: with p = ``hflip_p``: one of horizontal, vertical or both, chosen uniformly (50 % unflipped).
 FLIP_MODES = ("independent", "authors")
 
+#: Where noise, colour and gamma run: ``device`` on the uint8 batch after it reaches the device
+#: (:mod:`dotloc.data.device_augment`), ``cpu`` in the loader workers with albumentations.
+PHOTOMETRIC = ("device", "cpu")
+
 
 @dataclass(frozen=True)
 class AugmentConfig:
@@ -84,6 +93,7 @@ class AugmentConfig:
     canvas_p: float = 0.0
     canvas_min_fraction: float = 0.5
     canvas_fill: str = "replicate"
+    photometric: str = "device"
 
     def __post_init__(self) -> None:
         for field in dataclasses.fields(self):
@@ -96,6 +106,12 @@ class AugmentConfig:
                 if value not in FLIP_MODES:
                     raise ConfigError(
                         f"data.augment.flip_mode: got {value!r}; choose one of {list(FLIP_MODES)}"
+                    )
+                continue
+            if field.name == "photometric":
+                if value not in PHOTOMETRIC:
+                    raise ConfigError(
+                        f"data.augment.photometric: got {value!r}; choose one of {list(PHOTOMETRIC)}"
                     )
                 continue
             if field.name == "canvas_fill":
@@ -279,31 +295,9 @@ def flips(config: AugmentConfig) -> list:
     return [A.HorizontalFlip(p=config.hflip_p), A.VerticalFlip(p=config.vflip_p)]
 
 
-def build_augmentation(
-    config: AugmentConfig, image_size: tuple[int, int], random_crop: bool = False
-) -> A.Compose | None:
-    """The training Compose for ``config``, cropping to ``image_size`` (w, h); None if disabled.
-
-    ``random_crop`` ends it with a plain random crop of ``image_size`` at the native resolution
-    (no resizing): how a sliding-window model is trained on tiles of the full frames.
-
-    Call it with ``image=`` (H x W x 3 uint8) and ``keypoints=`` ((N, 2) float32 x, y); keypoints
-    leaving the image (crop, rotation) are removed: they left the picture.
-    """
-    width, height = image_size
-    crop = A.RandomCrop(height=height, width=width, pad_if_needed=True, fill=0, p=1.0)
-    keypoints = A.KeypointParams(format="xy", remove_invisible=True)
-    if not config.enabled:
-        return A.Compose([crop], keypoint_params=keypoints) if random_crop else None
-    transforms = [
-        *flips(config),
-        QuarterTurn(p=config.quarter_turn_p),
-        A.Rotate(
-            limit=config.rotate_limit,
-            border_mode=cv2.BORDER_CONSTANT,
-            fill=0,
-            p=config.rotate_p,
-        ),
+def photometric_transforms(config: AugmentConfig) -> list:
+    """Noise (one of ISO / Gaussian), colour (one of jitter / RGB shift) and gamma, in order."""
+    return [
         A.OneOf(
             [
                 A.ISONoise(
@@ -335,6 +329,44 @@ def build_augmentation(
         ),
         A.RandomGamma(gamma_limit=config.gamma_limit, p=config.gamma_p),
     ]
+
+
+def build_augmentation(
+    config: AugmentConfig,
+    image_size: tuple[int, int],
+    random_crop: bool = False,
+    photometric: bool | None = None,
+) -> A.Compose | None:
+    """The training Compose for ``config``, cropping to ``image_size`` (w, h); None if disabled.
+
+    ``photometric``: include noise, colour and gamma (None: when ``config.photometric`` is
+    ``cpu``; with ``device`` they run on the batch, see :mod:`dotloc.data.device_augment`).
+
+    ``random_crop`` ends it with a plain random crop of ``image_size`` at the native resolution
+    (no resizing): how a sliding-window model is trained on tiles of the full frames.
+
+    Call it with ``image=`` (H x W x 3 uint8) and ``keypoints=`` ((N, 2) float32 x, y); keypoints
+    leaving the image (crop, rotation) are removed: they left the picture.
+    """
+    width, height = image_size
+    crop = A.RandomCrop(height=height, width=width, pad_if_needed=True, fill=0, p=1.0)
+    keypoints = A.KeypointParams(format="xy", remove_invisible=True)
+    if not config.enabled:
+        return A.Compose([crop], keypoint_params=keypoints) if random_crop else None
+    transforms = [
+        *flips(config),
+        QuarterTurn(p=config.quarter_turn_p),
+        A.Rotate(
+            limit=config.rotate_limit,
+            border_mode=cv2.BORDER_CONSTANT,
+            fill=0,
+            p=config.rotate_p,
+        ),
+    ]
+    if photometric is None:
+        photometric = config.photometric == "cpu"
+    if photometric:
+        transforms += photometric_transforms(config)
     if random_crop:  # tiles at the native scale: no resized crop
         transforms.append(crop)
     else:

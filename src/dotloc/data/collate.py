@@ -15,7 +15,7 @@ def collate_samples(samples: Sequence[dict[str, Any] | None]) -> dict[str, Any]:
     ``image`` (B, 3, H, W); ``points`` and ``orig_points`` lists of (N_i, 2) tensors;
     ``point_altitude`` a list of (N_i,) tensors;
     ``altitude`` (B,) float32; ``sequence``, ``frame``, ``index`` (B,) long; ``orig_size``
-    (B, 2) long (w, h); ``scale`` (B, 2) float32; ``stem``, ``sequence_name`` lists of str.
+    (B, 2) long (w, h); ``scale`` (B, 2) float32; ``content_size`` (B, 2) long (w, h); ``stem``, ``sequence_name`` lists of str.
 
     ``None`` entries (samples skipped with ``on_error=skip`` in evaluation) are left out, so B
     can be smaller than the batch size, and 0 when every sample of the batch was skipped.
@@ -33,6 +33,7 @@ def collate_samples(samples: Sequence[dict[str, Any] | None]) -> dict[str, Any]:
             "index": torch.zeros(0, dtype=torch.long),
             "orig_size": torch.zeros(0, 2, dtype=torch.long),
             "scale": torch.zeros(0, 2),
+            "content_size": torch.zeros(0, 2, dtype=torch.long),
             "stem": [],
             "sequence_name": [],
         }
@@ -47,6 +48,9 @@ def collate_samples(samples: Sequence[dict[str, Any] | None]) -> dict[str, Any]:
         "index": torch.tensor([s["index"] for s in kept], dtype=torch.long),
         "orig_size": torch.tensor([s["orig_size"] for s in kept], dtype=torch.long),
         "scale": torch.tensor([s["scale"] for s in kept], dtype=torch.float32),
+        "content_size": torch.tensor(
+            [s.get("content_size", s["image"].shape[:0:-1]) for s in kept], dtype=torch.long
+        ),
         "stem": [s["stem"] for s in kept],
         "sequence_name": [s["sequence_name"] for s in kept],
     }

@@ -1,7 +1,9 @@
 """The LightningDataModule: readers, mosaic, augmentation and loaders of one dataset.
 
-Training: reader -> mosaic (p 0.8) -> augmentation -> pad / resize -> normalise. Validation,
-test and prediction: reader -> pad / resize -> normalise. Batches are dicts, see
+Training: reader -> mosaic (p 0.8) -> augmentation that moves pixels and points -> pad / resize
+in the loader workers, then on the device (``on_after_batch_transfer``) noise, colour and gamma
+(``augment.photometric=device``, the default; ``cpu`` runs them in the workers) -> normalise.
+Validation, test and prediction: reader -> pad / resize -> normalise. Batches are dicts, see
 :func:`dotloc.data.collate.collate_samples`.
 """
 
@@ -18,6 +20,7 @@ from torch.utils.data import DataLoader, Dataset
 
 from dotloc.data.augment import AugmentConfig, build_augmentation
 from dotloc.data.collate import collate_samples
+from dotloc.data.device_augment import DevicePhotometric
 from dotloc.data.folder import ImageFolderDataset
 from dotloc.data.frames import SIZE_MISMATCH
 from dotloc.data.issues import IssueLog
@@ -77,6 +80,7 @@ class DotDataModule(LightningDataModule):
         mean, std: RGB normalisation in 0..1; None: the dataset's own (synthetic: its manifest).
         normalize_on_device: loaders yield uint8 images and :meth:`on_after_batch_transfer`
             normalises them on the device (4x less to copy and no float work in the workers).
+            The training loader always does with ``augment.photometric=device``.
         on_error: ``raise`` on an unreadable sample, or ``skip`` it with a warning (counted and
             reported when a stage ends).
         max_samples: keep the first n frames of every split (int) or per split (dict).
@@ -253,8 +257,9 @@ class DotDataModule(LightningDataModule):
         """The network-ready dataset of ``split`` (train, val, test or predict)."""
         issues = IssueLog(f"{self.dataset}/{split}")
         source = self._reader(split, issues)
-        normalizer = None if self.normalize_on_device else Normalizer(self.mean, self.std)
         train = split == "train"
+        uint8 = self.normalize_on_device or (train and self._photometric_on_device())
+        normalizer = None if uint8 else Normalizer(self.mean, self.std)
         if train and self.mosaic_config.p > 0:
             source = MosaicDataset(source, self.mosaic_config, self.on_error, issues)
         size = self.train_crop if (train and self.train_crop) else self.image_size
@@ -269,6 +274,18 @@ class DotDataModule(LightningDataModule):
             on_error=self.on_error,
             issues=issues,
         )
+
+    def _photometric_on_device(self) -> bool:
+        config = self.augment_config
+        return config.enabled and config.photometric == "device"
+
+    def device_photometric(self) -> DevicePhotometric | None:
+        """The training batches' device augmentation (None with ``photometric=cpu``)."""
+        if not self._photometric_on_device():
+            return None
+        if "train" not in self.datasets:
+            self.datasets["train"] = self.build_dataset("train")
+        return DevicePhotometric(self.augment_config, self.datasets["train"].random.seed)
 
     def _limit(self, split: str) -> int | None:
         if isinstance(self.max_samples, Mapping):
@@ -364,10 +381,20 @@ class DotDataModule(LightningDataModule):
         return self._loader("predict", shuffle=False)
 
     def on_after_batch_transfer(self, batch: Any, dataloader_idx: int) -> Any:
-        """Normalise uint8 images on the device when ``normalize_on_device`` is set."""
+        """On the device: training batches get noise, colour and gamma
+        (``augment.photometric=device``), then every uint8 batch is normalised."""
         image = batch.get("image") if isinstance(batch, dict) else None
-        if image is not None and image.dtype == torch.uint8:
-            batch["image"] = normalize_batch(batch["image"], self.mean, self.std)
+        if image is None or image.dtype != torch.uint8:
+            return batch
+        trainer = getattr(self, "trainer", None)
+        if trainer is not None and trainer.training and image.shape[0] > 0:
+            photometric = self.device_photometric()
+            if photometric is not None:
+                epoch = self.datasets["train"].random.epoch
+                image = photometric(
+                    image, epoch, batch["index"].tolist(), batch.get("content_size")
+                )
+        batch["image"] = normalize_batch(image, self.mean, self.std)
         return batch
 
     def teardown(self, stage: str | None = None) -> None:

@@ -7,7 +7,8 @@ A transformed sample is a dict:
 - ``point_altitude``: (N,) float32 tensor, the altitude of the frame each point comes from
   (a mosaic mixes frames); ``altitude`` float (nan if unknown or a mosaic), ``sequence`` (int id), ``sequence_name``,
   ``frame``, ``index`` (position in the dataset), ``stem``, ``orig_size`` (w, h),
-  ``scale`` (sx, sy): original pixels per network-input pixel;
+  ``scale`` (sx, sy): original pixels per network-input pixel; ``content_size`` (w, h): the
+  picture at the top left of ``image`` (the rest is the black padding to the network input);
 - ``orig_points``: (M, 2) float32 tensor of the ground truth in original frame pixels, as the
   label file has it (not clipped, untouched by any transform; evaluation splits only).
 """
@@ -112,6 +113,9 @@ class DotDataset(Dataset):
         if self.train:
             image, points = augment(self.augmentation, image, points)
         point_altitude = points[:, 2]
+        content = (int(image.shape[1]), int(image.shape[0]))
+        if self.pad_mode != "pad":
+            content = self.image_size
         image, points, fit_scale = fit_to_network(
             image, np.ascontiguousarray(points[:, :2]), self.image_size, self.pad_mode, raw.get("path", "image")
         )
@@ -128,6 +132,7 @@ class DotDataset(Dataset):
             "stem": str(raw["stem"]),
             "orig_size": tuple(int(v) for v in raw["orig_size"]),
             "scale": (raw_sx * fit_scale[0], raw_sy * fit_scale[1]),
+            "content_size": content,
         }
         if self.keep_orig_points:
             if "label_points" in raw:  # as written in the label file, like the toolkit reads them
