@@ -6,7 +6,8 @@
 #   altitude_sigma  Gaussian size from the expected head size at the frame's altitude
 #   scse / cbam     decoder attention
 #   no_ca           Pixel Distill without Coordinate Attention
-# Seeds are one more axis, and a fixed sweep directory lets a later session finish the grid:
+# Seeds are one more axis, and a fixed sweep directory lets the same command finish the grid
+# later (finished jobs are skipped):
 #   sweeps/beyond_paper.sh seed=1,7,42 skip_finished=true hydra.sweep.dir=logs/train/multiruns/beyond_v4
 # Then: python src/runs.py report <that directory> --against variant=none
 set -euo pipefail

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The recipe and augmentation rows of issue 14 (sections 3 and 4), each against the quickstart:
+# The training-recipe and augmentation rows, each against the quickstart:
 #   none              the quickstart unchanged: the authors' per-epoch cosine, quarter turns
 #                     (p 0.25) and independent h / v flips
 #   decay             one linear warm-up + one cosine decay over the run
