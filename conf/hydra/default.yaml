@@ -7,3 +7,12 @@ sweep:
   subdir: ${hydra.job.num}
 job:
   chdir: false
+# Each log line once on the console: Lightning prints its own lines (its logger has a console
+# handler of its own), so Hydra's console handler leaves them out; the log file keeps them all.
+job_logging:
+  filters:
+    console_once:
+      (): dotloc.log_filters.ConsoleOnce
+  handlers:
+    console:
+      filters: [console_once]
