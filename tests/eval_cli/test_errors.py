@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from dotloc.errors import CheckpointError, ConfigError, DataError
-from dotloc.evaluation.eval_task import run_eval
+from dotloc.eval.eval_task import run_eval
 from tests.eval_cli.conftest import compose_eval
 
 

@@ -14,9 +14,9 @@ from omegaconf import OmegaConf
 from dotloc.data.issues import DataWarning
 from dotloc.data.labels import read_mat_points
 from dotloc.errors import ConfigError
-from dotloc.evaluation.eval_task import run_eval
-from dotloc.evaluation.evaluate import evaluate_model
-from dotloc.evaluation.options import InferenceOptions
+from dotloc.eval.eval_task import run_eval
+from dotloc.eval.evaluate import evaluate_model
+from dotloc.eval.options import InferenceOptions
 from dotloc.inference.options import extraction_options
 from tests.data.trees import write_dronecrowd
 from tests.eval_cli.conftest import compose_eval, synthetic_overrides

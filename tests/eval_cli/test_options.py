@@ -9,8 +9,8 @@ from omegaconf import OmegaConf
 
 from dotloc.data.datamodule import DotDataModule
 from dotloc.errors import ConfigError
-from dotloc.evaluation.loading import build_datamodule, split_loader
-from dotloc.evaluation.options import BlobTuning, InferenceOptions, ScoringOptions
+from dotloc.eval.loading import build_datamodule, split_loader
+from dotloc.eval.options import BlobTuning, InferenceOptions, ScoringOptions
 from tests.eval_cli.conftest import compose_eval
 from tests.eval_cli.helpers import write_dot_tree
 

@@ -12,11 +12,11 @@ import pytest
 import scipy.io
 
 from dotloc.errors import DataError
-from dotloc.evaluation.eval_task import run_eval
-from dotloc.evaluation.evaluate import evaluate_predictions
+from dotloc.eval.eval_task import run_eval
+from dotloc.eval.evaluate import evaluate_predictions
+from dotloc.eval.options import ScoringOptions
 from dotloc.evaluation.frames_file import read_frames
 from dotloc.evaluation.lap import evaluate_lap
-from dotloc.evaluation.options import ScoringOptions
 from tests.eval_cli.conftest import compose_eval
 from tests.eval_cli.helpers import with_confidence, write_dot_tree, write_predictions
 

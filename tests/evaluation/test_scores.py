@@ -12,9 +12,9 @@ import pytest
 import torch
 
 from dotloc.errors import ConfigError
+from dotloc.eval.outputs import summary_rows, write_outputs
 from dotloc.evaluation import Frame, LocalizationMetrics, evaluate_lap
 from dotloc.evaluation.metrics_file import metrics_document, write_json
-from dotloc.evaluation.outputs import summary_rows, write_outputs
 from dotloc.evaluation.results import score_frames
 from dotloc.evaluation.scores import (
     Metric,

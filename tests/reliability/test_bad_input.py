@@ -17,7 +17,7 @@ from dotloc.data.datamodule import DotDataModule
 from dotloc.data.dronecrowd import DroneCrowdDataset
 from dotloc.data.labels import read_mat_points, read_points
 from dotloc.errors import ConfigError, DataError
-from dotloc.evaluation.evaluate import evaluate_predictions
+from dotloc.eval.evaluate import evaluate_predictions
 from dotloc.training.config import resolve_train_config
 from dotloc.training.train_task import load_resume_config, train
 from tests.data.trees import write_dronecrowd, write_upcount

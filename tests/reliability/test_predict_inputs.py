@@ -213,8 +213,8 @@ def test_a_full_disk_is_named_with_the_file_and_bytes(tmp_path, full) -> None:
 
 
 def test_eval_outputs_on_a_full_disk_name_the_file(tmp_path) -> None:
+    from dotloc.eval.outputs import write_outputs
     from dotloc.evaluation.frames import Frame
-    from dotloc.evaluation.outputs import write_outputs
     from dotloc.evaluation.results import score_frames
 
     frames = [Frame("s", 1, np.array([[4.0, 4.0]]), np.array([[4.0, 4.0, 0.9]]), name="s_1")]
@@ -281,7 +281,7 @@ def test_the_scripts_end_a_bad_threshold_with_status_2(checkpoints, tmp_path) ->
 
 
 def test_eval_refuses_a_bad_threshold_before_reading_data(checkpoints, tmp_path) -> None:
-    from dotloc.evaluation.eval_task import run_eval
+    from dotloc.eval.eval_task import run_eval
     from tests.eval_cli.conftest import compose_eval
 
     cfg = compose_eval(
@@ -341,7 +341,7 @@ def test_a_real_network_on_a_1x1_and_a_3x2_image(checkpoints, tmp_path) -> None:
 
 def test_a_blob_threshold_of_1_or_more_is_refused(tmp_path) -> None:
     """The DoG response of grey levels / 255 stays below 1: such a threshold finds nothing."""
-    from dotloc.evaluation.evaluate import evaluate_blob
+    from dotloc.eval.evaluate import evaluate_blob
 
     with pytest.raises(ConfigError, match=r"blob\.threshold=1\.5.*below 1"):
         build_detector(baseline="blob", blob={"threshold": 1.5})
@@ -363,8 +363,8 @@ def test_an_image_too_small_for_the_tiles_is_named(tmp_path) -> None:
 
 
 def test_eval_refuses_two_images_sharing_a_prediction_file(tmp_path) -> None:
+    from dotloc.eval.outputs import write_outputs
     from dotloc.evaluation.frames import Frame
-    from dotloc.evaluation.outputs import write_outputs
     from dotloc.evaluation.results import score_frames
 
     gt, pred = np.array([[4.0, 4.0]]), np.array([[4.0, 4.0, 0.9]])

@@ -13,7 +13,7 @@ def main(cfg: DictConfig) -> float:
     """Evaluate; returns the L-mAP (what Hydra sweepers optimise)."""
 
     def task():
-        from dotloc.evaluation.eval_task import run_eval  # after the option check: torch is slow
+        from dotloc.eval.eval_task import run_eval  # after the option check: torch is slow
 
         return run_eval(cfg)
 

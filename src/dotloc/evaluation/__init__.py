@@ -13,7 +13,16 @@ Core records and functions (numpy):
   (:mod:`dotloc.evaluation.scores`); :func:`metrics_document`, the ``metrics.json`` format
   (:mod:`dotloc.evaluation.metrics_file`);
 - :class:`LocalizationMetrics`, a torchmetrics Metric for training loops.
+
+This package is scoring only and imports no task. The evaluation task (``src/eval.py``'s
+:func:`~dotloc.eval.run_eval` and the library API :func:`~dotloc.eval.evaluate_checkpoint`,
+:func:`~dotloc.eval.evaluate_model`, :func:`~dotloc.eval.evaluate_predictions`,
+:func:`~dotloc.eval.evaluate_blob` with their option groups) lives in :mod:`dotloc.eval`, the
+layer above; asked of this package, those names are forwarded there lazily, with a
+DeprecationWarning (:mod:`dotloc.evaluation.moved`).
 """
+
+from typing import Any
 
 from dotloc.evaluation.counting import (
     CountErrors,
@@ -40,6 +49,7 @@ from dotloc.evaluation.lap import (
 )
 from dotloc.evaluation.metric import LocalizationMetrics, LocalizationReport
 from dotloc.evaluation.metrics_file import metrics_document
+from dotloc.evaluation.moved import TASK_NAMES
 from dotloc.evaluation.prediction_files import (
     LoadReport,
     load_frames,
@@ -64,6 +74,7 @@ from dotloc.evaluation.scores import (
 )
 from dotloc.evaluation.tables import lap_table
 from dotloc.evaluation.toolkit_gt import read_toolkit_anno
+from dotloc.forwarding import forwarded
 
 __all__ = [
     "DEFAULT_THRESHOLDS",
@@ -107,3 +118,11 @@ __all__ = [
     "write_prediction_dir",
     "write_prediction_file",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name not in TASK_NAMES:  # asked before the import: an unknown name loads no task
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import dotloc.eval  # a lazy forward: dotloc.eval imports this package
+
+    return forwarded(dotloc.eval, name, __name__)

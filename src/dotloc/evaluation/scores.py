@@ -10,7 +10,7 @@ the :class:`Scores` of a set of frames (L-AP, F1 counts and counting errors, com
 
 - ``metrics.json`` (:func:`~dotloc.evaluation.metrics_file.metrics_document`): every metric
   with ``document=True``, beside the L-AP curve ``ap``;
-- the console table of ``src/eval.py`` (:func:`~dotloc.evaluation.outputs.summary_rows`):
+- the console table of ``src/eval.py`` (:func:`~dotloc.eval.outputs.summary_rows`):
   every metric, under its label;
 - ``run.json``'s per-test summary (:mod:`dotloc.training.records`): ``summary=True``;
 - the ``runs.py report`` table (:func:`~dotloc.reporting.runs.ablation_table`): ``reported=True``
