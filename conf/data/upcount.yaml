@@ -26,6 +26,8 @@ train_crop: null             # [w, h]: train on random crops of this size at nat
 mosaic:
   p: 0.8
   split_range: [0.3, 0.7]
+  partners: batch            # batch: the 3 partners are other frames of the same batch (one
+                             # decode a sample); dataset: drawn from the whole set (4 decodes)
 augment:
   enabled: true
   photometric: device        # device: noise, colour, gamma on the uint8 batch on the GPU (same

@@ -136,3 +136,70 @@ def test_config_validation() -> None:
         MosaicConfig(p=2)
     with pytest.raises(ConfigError, match="unknown option"):
         MosaicConfig.from_mapping({"prob": 0.5})
+
+
+def batch_dataset(n: int, p: float = 1.0, partners: str = "batch"):
+    from dotloc.data.pipeline import DotDataset
+
+    source = Frames(n)
+    mosaics = MosaicDataset(source, MosaicConfig(p=p, partners=partners))
+    return source, DotDataset(mosaics, (32, 24), train=True)
+
+
+def frames_in(sample: dict) -> set[int]:
+    """The frames a sample's pixels come from (frame i is flat at 10 + i)."""
+    return {int(v) - 10 for v in np.unique(sample["image"].numpy())}
+
+
+def test_batch_partners_decode_each_frame_once() -> None:
+    source, dataset = batch_dataset(20)
+    batch = [3, 7, 11, 15, 19, 0]
+    samples = dataset.__getitems__(batch)
+    assert sorted(source.calls) == sorted(batch)  # one decode a sample, no partner decodes
+    for index, sample in zip(batch, samples):
+        used = frames_in(sample)
+        assert index in used and len(used) == 4 and used <= set(batch)
+        assert sample["index"] == index and len(sample["points"]) == 32 * 24
+        xy = sample["points"].numpy().astype(int)
+        assert len({(x, y) for x, y in xy}) == 32 * 24  # every pixel's point, once
+    again = dataset.__getitems__(batch)
+    assert all(np.array_equal(a["image"], b["image"]) for a, b in zip(samples, again))
+
+
+def test_batch_partners_fall_back_on_small_batches_and_dataset_mode() -> None:
+    source, dataset = batch_dataset(20)
+    dataset.__getitems__([1, 2, 3])  # fewer than four: partners from the whole set
+    assert len(source.calls) == 3 * 4
+    source, dataset = batch_dataset(20, partners="dataset")
+    samples = dataset.__getitems__([1, 2, 3, 4, 5])
+    assert len(source.calls) == 5 * 4
+    assert any(not frames_in(s) <= {1, 2, 3, 4, 5} for s in samples)
+
+
+def test_batch_partner_distribution() -> None:
+    """Each frame serves as a partner 3 p times per epoch on average, as with dataset partners,
+    and never in its own mosaic; p 0.8 leaves a fifth of the samples whole."""
+    n, size, epochs, p = 40, 8, 25, 0.8
+    _, dataset = batch_dataset(n, p=p)
+    uses = np.zeros(n)
+    whole = 0
+    for epoch in range(epochs):
+        dataset.set_epoch(epoch)
+        order = np.random.default_rng(epoch).permutation(n)
+        for start in range(0, n, size):
+            batch = [int(i) for i in order[start : start + size]]
+            for index, sample in zip(batch, dataset.__getitems__(batch)):
+                used = frames_in(sample)
+                whole += used == {index}
+                for other in used - {index}:
+                    uses[other] += 1
+    per_epoch = uses / epochs
+    assert abs(per_epoch.mean() - 3 * p) < 0.1
+    assert per_epoch.min() > 1.0 and per_epoch.max() < 4.0  # no frame left out or favoured
+    assert abs(whole / (n * epochs) - (1 - p)) < 0.05
+
+
+def test_partners_option_is_checked() -> None:
+    assert MosaicConfig.from_mapping({"partners": "batch"}).partners == "batch"
+    with pytest.raises(ConfigError, match="data.mosaic.partners"):
+        MosaicConfig(partners="buffer")

@@ -382,9 +382,10 @@ def build_augmentation(
     return A.Compose(transforms, keypoint_params=keypoints)
 
 
-def seed_augmentation(compose: A.Compose, rng: np.random.Generator) -> None:
-    """Give every transform of ``compose`` one shared generator pair drawn from ``rng``."""
-    seed = int(rng.integers(2**63))
+def seed_augmentation(compose: A.Compose, rng: np.random.Generator | int) -> None:
+    """Give every transform of ``compose`` one shared generator pair drawn from ``rng`` (a
+    generator, or the seed it would draw)."""
+    seed = int(rng) if isinstance(rng, (int, np.integer)) else int(rng.integers(2**63))
     compose.set_random_state(np.random.default_rng(seed), random.Random(seed))
 
 

@@ -5,12 +5,23 @@ is a random crop, of the quadrant's size, from one of the four frames (black whe
 smaller than its quadrant); the points inside each crop are kept and shifted with it. As in the
 authors' code the mosaic is built from the decoded frames, before augmentation, at the size of
 the sample it replaces, so one mosaic costs four decodes but a single augmentation.
+
+Where the partners come from (``partners``): ``dataset`` draws three other frames of the whole
+set and decodes them (four decodes a mosaic); ``batch`` draws them among the other frames of
+the same training batch, which the loader worker decodes anyway, so a sample costs one decode
+(a 4K JPEG is ~100 ms of a loader worker's ~200 ms a sample). Each mosaic's partners are still
+three distinct other frames, each uniformly distributed over the set (a batch is a uniform
+random subset of it); what changes is that they are frames of the same gradient step, so one
+frame can appear in up to four samples of a batch (its own, and as a partner), and a batch of
+fewer than four samples falls back to ``dataset``. Either way a mosaic is a function of the
+seed, the epoch and the sample (and, with ``batch``, the batch's samples), never of the loader
+worker that builds it.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -21,6 +32,10 @@ from dotloc.data.issues import IssueLog, warn
 from dotloc.data.seeding import SampleRandom
 from dotloc.errors import ConfigError, DataError
 
+#: ``dataset``: partners drawn from the whole set (decoded for the mosaic); ``batch``: from the
+#: other frames of the same training batch (no extra decode).
+PARTNERS = ("dataset", "batch")
+
 
 @dataclass(frozen=True)
 class MosaicConfig:
@@ -28,8 +43,13 @@ class MosaicConfig:
 
     p: float = 0.8
     split_range: tuple[float, float] = (0.3, 0.7)
+    partners: str = "dataset"
 
     def __post_init__(self) -> None:
+        if self.partners not in PARTNERS:
+            raise ConfigError(
+                f"data.mosaic.partners: got {self.partners!r}; choose one of {list(PARTNERS)}"
+            )
         if not 0.0 <= float(self.p) <= 1.0:
             raise ConfigError(f"data.mosaic.p: a probability in 0..1, got {self.p!r}")
         low, high = (float(v) for v in self.split_range)
@@ -46,11 +66,10 @@ class MosaicConfig:
         if isinstance(values, MosaicConfig):
             return values
         values = dict(values or {})
-        unknown = sorted(set(values) - {"p", "split_range"})
+        known = ["p", "split_range", "partners"]
+        unknown = sorted(set(values) - set(known))
         if unknown:
-            raise ConfigError(
-                f"data.mosaic: unknown option(s) {unknown}; known: ['p', 'split_range']"
-            )
+            raise ConfigError(f"data.mosaic: unknown option(s) {unknown}; known: {known}")
         return cls(**values)
 
 
@@ -152,7 +171,35 @@ class MosaicDataset(Dataset):
         base = self.source[index]
         if not use_mosaic:
             return base
-        others = self._partners(index, rng)
+        return self._combine(base, self._partners(index, rng), rng)
+
+    def shares_batch(self, size: int) -> bool:
+        """Whether a batch of ``size`` samples draws its mosaic partners among its own frames."""
+        return self.config.partners == "batch" and size >= 4
+
+    def batch(
+        self, indices: Sequence[int], load: Callable[[int], dict[str, Any]]
+    ) -> list[dict[str, Any]]:
+        """Raw samples of ``indices``, one training batch, with ``partners=batch``: each frame
+        is loaded once (``load(index)`` -> the reader's raw sample) and a mosaic's partners
+        are three distinct others of the batch (see :meth:`shares_batch`)."""
+        if not self.shares_batch(len(indices)):
+            return [self[int(i)] for i in indices]
+        bases = [load(int(i)) for i in indices]
+        out = []
+        for k, index in enumerate(indices):
+            rng = self.random.generator(int(index))
+            if rng.random() >= self.config.p:
+                out.append(bases[k])
+                continue
+            others = [j for j in range(len(bases)) if j != k]
+            chosen = rng.choice(others, size=3, replace=False)
+            out.append(self._combine(bases[k], [bases[int(j)] for j in chosen], rng))
+        return out
+
+    def _combine(
+        self, base: dict[str, Any], others: Sequence[dict[str, Any]], rng: np.random.Generator
+    ) -> dict[str, Any]:
         frames = [(s["image"], with_altitude(s)) for s in (base, *others)]
         order = rng.permutation(4)
         size = (base["image"].shape[1], base["image"].shape[0])

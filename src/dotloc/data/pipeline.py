@@ -90,10 +90,32 @@ class DotDataset(Dataset):
         raw = self._load(index, rng)
         return None if raw is None else self.transform(raw)
 
-    def _load(self, index: int, rng: np.random.Generator) -> dict[str, Any] | None:
+    def __getitems__(self, indices: list[int]) -> list[dict[str, Any] | None]:
+        """A batch; in training with mosaic ``partners=batch`` each frame is decoded once and
+        the mosaics take their partners from the batch (see :class:`MosaicDataset`)."""
+        shares = getattr(self.source, "shares_batch", None)
+        if not self.train or shares is None or not shares(len(indices)):
+            return [self[int(i)] for i in indices]
+        rngs = [self.random.generator(int(i)) for i in indices]
+        seeds = [int(rng.integers(2**63)) for rng in rngs]  # what seed_augmentation draws
+        pending = iter(rngs)
+        raws = self.source.batch(
+            indices, lambda index: self._load(index, next(pending), self.source.source)
+        )
+        samples = []
+        for seed, raw in zip(seeds, raws):
+            if self.augmentation is not None:
+                seed_augmentation(self.augmentation, seed)
+            samples.append(self.transform(raw))
+        return samples
+
+    def _load(
+        self, index: int, rng: np.random.Generator, source: Dataset | None = None
+    ) -> dict[str, Any] | None:
+        source = self.source if source is None else source
         for attempt in range(10):
             try:
-                return self.source[index]
+                return source[index]
             except DataError as error:
                 if self.on_error != "skip":
                     raise
@@ -101,7 +123,7 @@ class DotDataset(Dataset):
                 warn(f"on_error=skip: sample {index} skipped: {error}")
                 if not self.train:
                     return None
-                index = int(rng.integers(len(self.source)))
+                index = int(rng.integers(len(source)))
         raise DataError(
             f"{getattr(self.source, 'name', 'dataset')}: 10 samples in a row could not be read; "
             "the dataset looks broken"
