@@ -1,4 +1,4 @@
-"""Counting errors (MAE, RMSE, nMAE) and precision / recall / F1 at a radius."""
+"""Counting errors (MAE, RMSE, nMAE per image /(gt+1)) and precision / recall / F1 at a radius."""
 
 from __future__ import annotations
 
@@ -30,6 +30,18 @@ def test_count_errors_by_hand() -> None:
     assert math.isnan(count_errors([], []).mae)
     with pytest.raises(DataError, match="pair up"):
         count_errors([1, 2], [1])
+
+
+def test_nmae_per_image_is_not_the_flight_level_tr_nmae() -> None:
+    # the same counts, 3 predicted against 2 true and 0 against 0: per image /(gt+1) gives
+    # (1/3 + 0) / 2; per flight /gt (Tr-nMAE) gives 1/2 and leaves the empty flight out
+    from dotloc.evaluation.scores import lookup
+    from dotloc.tracking.counts import flight_count_metrics
+
+    assert count_errors([3, 0], [2, 0]).nmae == pytest.approx(1 / 6)
+    assert flight_count_metrics([2, 0], [3, 0], [10, 10])["tr_nmae"] == pytest.approx(0.5)
+    assert lookup("nmae").title() == "nMAE (per image, /(gt+1))"
+    assert lookup("tr_nmae") is None  # no metric of the image scores goes by the flight name
 
 
 def test_count_errors_do_not_depend_on_the_order_of_images() -> None:

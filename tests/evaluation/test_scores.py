@@ -136,10 +136,12 @@ def test_f1_keys_follow_the_radius() -> None:
 def test_the_console_table_shows_every_metric() -> None:
     rows = dict(summary_rows(score_frames(frames())))
     assert list(rows)[:7] == [
-        "L-mAP (τ 1..25 px)", "L-AP@5", "L-AP@10", "L-AP@15", "L-AP@20", "F1@5", "precision@5",
+        "L-mAP (%, τ 1..25 px)", "L-AP@5 (%)", "L-AP@10 (%)", "L-AP@15 (%)", "L-AP@20 (%)",
+        "F1@5 (0-1)", "precision@5 (0-1)",
     ]
-    assert rows["L-mAP (τ 1..25 px)"] == f"{LMAP:.2f}" and rows["F1@5"] == "25.00"
-    assert (rows["nMAE"], rows["images"], rows["GT points"]) == ("0.2222", "3", "5")
+    # the console shows what metrics.json holds: L-AP in percent, F1 as a fraction
+    assert rows["L-mAP (%, τ 1..25 px)"] == f"{LMAP:.2f}" and rows["F1@5 (0-1)"] == "0.250"
+    assert (rows["nMAE (per image, /(gt+1))"], rows["images"], rows["GT points"]) == ("0.2222", "3", "5")
 
 
 def test_the_registry_keys() -> None:

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -58,11 +58,53 @@ class Interval:
         }
 
 
-def _check(n_boot: int, level: float, unit: str) -> None:
-    if int(n_boot) < 1:
-        raise ConfigError(f"bootstrap n_boot must be >= 1, got {n_boot!r}")
-    if not 0.0 < float(level) < 1.0:
-        raise ConfigError(f"bootstrap level must be in (0, 1), e.g. 0.95; got {level!r}")
+@dataclass(frozen=True)
+class Resampling:
+    """How a percentile bootstrap resamples: ``n_boot`` replicates, each drawing as many units
+    as there are with replacement from ``numpy.random.default_rng(seed)``, and the two-sided
+    interval at ``level``. The one bootstrap of dotloc: L-mAP over sequences or frames here,
+    tracker factors over flights (:mod:`dotloc.tracking.flight_intervals`).
+
+    Raises:
+        ConfigError: ``n_boot`` below 1 or ``level`` outside (0, 1).
+    """
+
+    n_boot: int = 1000
+    level: float = 0.95
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if int(self.n_boot) < 1:
+            raise ConfigError(f"bootstrap n_boot must be >= 1, got {self.n_boot!r}")
+        if not 0.0 < float(self.level) < 1.0:
+            raise ConfigError(
+                f"bootstrap level must be in (0, 1), e.g. 0.95; got {self.level!r}"
+            )
+
+    def draws(self, n_units: int) -> np.ndarray:
+        """(n_boot, n_units) indices of the units each replicate draws."""
+        rng = np.random.default_rng(self.seed)
+        return rng.integers(0, n_units, size=(int(self.n_boot), n_units))
+
+    def counts(self, n_units: int) -> np.ndarray:
+        """(n_boot, n_units) counts: how often each unit is drawn in each replicate."""
+        picks = self.draws(n_units)
+        return np.stack([np.bincount(row, minlength=n_units) for row in picks]).astype(np.float64)
+
+    def interval(self, estimate: float, replicates: np.ndarray, unit: str, n_units: int) -> Interval:
+        """The percentile interval of the finite ``replicates`` around ``estimate`` (NaN bounds
+        when none is finite)."""
+        values = np.asarray(replicates, dtype=np.float64)
+        finite = values[np.isfinite(values)]
+        tail = (1.0 - float(self.level)) / 2.0
+        low, high = np.quantile(finite, [tail, 1.0 - tail]) if finite.size else (np.nan, np.nan)
+        return Interval(
+            float(estimate), float(low), float(high), float(self.level), int(self.n_boot), unit,
+            n_units,
+        )
+
+
+def _check_unit(unit: str) -> None:
     if unit not in UNITS:
         raise ConfigError(f"bootstrap unit must be one of {UNITS}, got {unit!r}")
 
@@ -117,12 +159,6 @@ def _unit_index(ranked: RankedMatches, unit: str, keys: list[object] | None = No
     return keys, np.array([index[k] for k in _unit_keys(list(ranked.evaluated), unit)], dtype=np.int64)
 
 
-def _draws(n_units: int, n_boot: int, rng: np.random.Generator) -> np.ndarray:
-    """(n_boot, n_units) counts: how often each unit is drawn in each replicate."""
-    picks = rng.integers(0, n_units, size=(n_boot, n_units))
-    return np.stack([np.bincount(row, minlength=n_units) for row in picks]).astype(np.float64)
-
-
 def _replicates(ranked: RankedMatches, unit_of_frame: np.ndarray, counts: np.ndarray) -> np.ndarray:
     """L-mAP of each row of ``counts`` (R, U): how often each unit is drawn.
 
@@ -153,37 +189,29 @@ def _replicates(ranked: RankedMatches, unit_of_frame: np.ndarray, counts: np.nda
     return out / len(ranked.keys)
 
 
-def _percentiles(values: np.ndarray, level: float) -> tuple[float, float]:
-    alpha = (1.0 - level) / 2.0
-    low, high = np.quantile(values, [alpha, 1.0 - alpha])
-    return float(low), float(high)
-
-
 def lmap_interval(
     frames: Iterable[Frame],
     thresholds: Sequence[float] | None = None,
     mode: Mode = "toolkit",
     relative: bool = False,
     unit: Unit = "auto",
-    n_boot: int = 1000,
-    level: float = 0.95,
-    seed: int = 0,
+    **resampling: Any,
 ) -> Interval:
     """L-mAP with a percentile bootstrap interval, resampling sequences (or frames).
 
-    Units are drawn among all given frames' sequences (frames), so a sequence the toolkit skips
-    still counts as a draw that adds nothing, as it does in the evaluation itself.
+    ``resampling``: the fields of :class:`Resampling` (``n_boot``, ``level``, ``seed``). Units
+    are drawn among all given frames' sequences (frames), so a sequence the toolkit skips still
+    counts as a draw that adds nothing, as it does in the evaluation itself.
     """
-    _check(n_boot, level, unit)
+    boot = Resampling(**resampling)
+    _check_unit(unit)
     frames = list(frames)
     ranked = rank_matches(frames, thresholds, mode, relative)
     chosen = choose_unit(list(ranked.frames), unit)
     all_keys, unit_of_frame = _unit_index(ranked, chosen)
     estimate = float(weighted_lmap(ranked, np.ones((1, len(ranked.evaluated))))[0])
-    counts = _draws(len(all_keys), int(n_boot), np.random.default_rng(seed))
-    values = _replicates(ranked, unit_of_frame, counts)
-    low, high = _percentiles(values, level)
-    return Interval(estimate, low, high, float(level), int(n_boot), chosen, len(all_keys))
+    values = _replicates(ranked, unit_of_frame, boot.counts(len(all_keys)))
+    return boot.interval(estimate, values, chosen, len(all_keys))
 
 
 def paired_difference(
@@ -193,18 +221,18 @@ def paired_difference(
     mode: Mode = "toolkit",
     relative: bool = False,
     unit: Unit = "auto",
-    n_boot: int = 1000,
-    level: float = 0.95,
-    seed: int = 0,
+    **resampling: Any,
 ) -> Interval:
     """Mean L-mAP of ``runs_a`` minus mean L-mAP of ``runs_b``, with a paired bootstrap interval.
 
     Every run is one model's predictions on the same test split (e.g. one run per seed). Each
     replicate draws one resample of the split's units and scores every run on it, so the
     difference keeps the pairing by image; seeds are pooled by averaging within each side.
-    The difference is significant at ``level`` when the interval excludes 0.
+    The difference is significant at ``level`` when the interval excludes 0. ``resampling``:
+    the fields of :class:`Resampling` (``n_boot``, ``level``, ``seed``).
     """
-    _check(n_boot, level, unit)
+    boot = Resampling(**resampling)
+    _check_unit(unit)
     runs_a, runs_b = [list(r) for r in runs_a], [list(r) for r in runs_b]
     if not runs_a or not runs_b:
         raise DataError("paired_difference needs at least one run on each side.")
@@ -217,14 +245,13 @@ def paired_difference(
         )
     chosen = choose_unit(list(ranked[0].frames), unit)
     all_keys, _ = _unit_index(ranked[0], chosen)
-    counts = _draws(len(all_keys), int(n_boot), np.random.default_rng(seed))
+    counts = boot.counts(len(all_keys))
     ones = np.ones((1, len(all_keys)))
-    side = np.zeros((2, n_boot))
+    side = np.zeros((2, len(counts)))
     point = np.zeros(2)
     for i, r in enumerate(ranked):
         _, unit_of_frame = _unit_index(r, chosen, all_keys)
         s, n = (0, len(runs_a)) if i < len(runs_a) else (1, len(runs_b))
         side[s] += _replicates(r, unit_of_frame, counts) / n
         point[s] += _replicates(r, unit_of_frame, ones)[0] / n
-    low, high = _percentiles(side[0] - side[1], level)
-    return Interval(float(point[0] - point[1]), low, high, float(level), int(n_boot), chosen, len(all_keys))
+    return boot.interval(point[0] - point[1], side[0] - side[1], chosen, len(all_keys))

@@ -1,7 +1,10 @@
-"""Counting errors: MAE, RMSE and normalised MAE of per-image counts.
+"""Counting errors: MAE, RMSE and nMAE (per image, /(gt+1)) of per-image counts.
 
-The normalised MAE divides each image's absolute error by its true count plus one,
-``mean(|pred - gt| / (gt + 1))``, so empty images do not divide by zero.
+nMAE, the normalised MAE of images, divides each image's absolute error by its true count plus
+one, ``mean(|pred - gt| / (gt + 1))``, so empty images do not divide by zero. It is not the
+tracking evaluation's Tr-nMAE (per flight, /gt: ``|#track ids - #GT ids| / #GT ids``, flights
+without people left out; :mod:`dotloc.tracking.counts`), and the two keys differ: ``nmae`` here,
+``tr_nmae`` there.
 """
 
 from __future__ import annotations
@@ -19,7 +22,8 @@ from dotloc.evaluation.frames import Frame, Key, sort_key
 
 @dataclass(frozen=True)
 class CountErrors:
-    """Counting errors over ``n_images`` images (NaN when there are none)."""
+    """Counting errors over ``n_images`` images (NaN when there are none); ``nmae`` is nMAE
+    (per image, /(gt+1))."""
 
     mae: float
     rmse: float
@@ -37,7 +41,7 @@ class CountErrors:
 
 
 def count_errors(pred_counts: Sequence[float], gt_counts: Sequence[float]) -> CountErrors:
-    """MAE, RMSE and normalised MAE of predicted against true per-image counts."""
+    """MAE, RMSE and nMAE (per image, /(gt+1)) of predicted against true per-image counts."""
     pred = np.asarray(pred_counts, dtype=np.float64).reshape(-1)
     gt = np.asarray(gt_counts, dtype=np.float64).reshape(-1)
     if pred.shape != gt.shape:

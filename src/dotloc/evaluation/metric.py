@@ -55,7 +55,8 @@ def _points(values: Any, columns: int, name: str) -> torch.Tensor:
 
 
 class LocalizationMetrics(Metric):
-    """L-mAP, L-AP@5/10/15/20, precision / recall / F1 at ``f1_radius`` px and MAE / RMSE / nMAE.
+    """L-mAP, L-AP@5/10/15/20, precision / recall / F1 at ``f1_radius`` px and MAE / RMSE / nMAE
+    (per image, /(gt+1)).
 
     ``update(preds, gts, sequence, frame, index)``: ``preds`` a list of (N_i, 3) tensors (x, y,
     confidence in original frame pixels), ``gts`` a list of (M_i, 2) tensors, and (B,) integer

@@ -81,7 +81,7 @@ class EvaluationResult:
 
     @property
     def counts(self) -> CountErrors:
-        """Counting errors (MAE, RMSE, nMAE)."""
+        """Counting errors (MAE, RMSE, nMAE per image /(gt+1))."""
         return self.scores.counts
 
     @property
@@ -169,7 +169,7 @@ def score_frames(
     info: dict[str, Any] | None = None,
 ) -> EvaluationResult:
     """L-AP / L-mAP at ``thresholds`` (pixels, default 1..25), F1 / precision / recall at 5 px
-    and MAE / RMSE / nMAE of ``frames`` (original frame pixels).
+    and MAE / RMSE / nMAE (per image, /(gt+1)) of ``frames`` (original frame pixels).
 
     ``relative=True`` also computes the L-AP at the toolkit's relative thresholds (fractions of
     each frame's shorter side; the frames need ``image_size``).

@@ -105,7 +105,8 @@ class Metric:
 
     ``key`` and ``label`` may hold ``{radius}`` (the F1 radius). ``kind`` is its type in
     ``metrics.json`` (``float`` or ``int``); the console shows it with ``digits`` decimals, in
-    percent when ``percent`` (a rate in [0, 1]). ``document``: a top-level key of
+    percent when ``percent`` (a rate in [0, 1] shown times 100), under its label with ``unit``
+    (``L-mAP (%)``, ``F1@5 (0-1)``): the console shows the number that ``metrics.json`` holds. ``document``: a top-level key of
     ``metrics.json`` (AP at a threshold lives in the ``ap`` curve instead); ``summary``: in
     ``run.json``'s test summary; ``reported``: a column of ``runs.py report`` and of the
     per-seed statistics (implies ``summary``).
@@ -117,6 +118,7 @@ class Metric:
     kind: type = float
     percent: bool = False
     digits: int = 2
+    unit: str = ""
     document: bool = True
     summary: bool = False
     reported: bool = False
@@ -128,6 +130,12 @@ class Metric:
     def title(self, radius: float = F1_RADIUS) -> str:
         """The label with the F1 radius filled in (``F1@5``)."""
         return self.label.format(radius=f"{radius:g}")
+
+    def heading(self, radius: float = F1_RADIUS, detail: str = "") -> str:
+        """The label with its unit and ``detail`` in brackets (``L-mAP (%, τ 1..25 px)``,
+        ``F1@5 (0-1)``), as the console table shows it."""
+        inside = ", ".join(part for part in (self.unit, detail) if part)
+        return f"{self.title(radius)} ({inside})" if inside else self.title(radius)
 
 
 _REGISTRY: dict[str, Metric] = {}
@@ -220,7 +228,7 @@ def score(
 
 
 # -- the metrics --------------------------------------------------------------------------------
-@metric("lmap", label="L-mAP", summary=True, reported=True)
+@metric("lmap", label="L-mAP", unit="%", summary=True, reported=True)
 def _lmap(s: Scores) -> float:
     return s.lmap
 
@@ -230,23 +238,24 @@ def _ap_at(threshold: float, s: Scores) -> float:
 
 
 for _t in REPORTED_THRESHOLDS:  # in metrics.json through the curve ``ap``; @5 and @10 reported
-    metric(f"ap@{_t}", label=f"L-AP@{_t}", document=False, summary=True, reported=_t in (5, 10))(
+    metric(f"ap@{_t}", label=f"L-AP@{_t}", unit="%", document=False, summary=True, reported=_t in (5, 10))(
         partial(_ap_at, _t)
     )
 del _t
 
 
-@metric("f1@{radius}", label="F1@{radius}", percent=True, summary=True, reported=True)
+# F1, precision and recall are fractions (0-1) in metrics.json, reports and the console alike
+@metric("f1@{radius}", label="F1@{radius}", digits=3, unit="0-1", summary=True, reported=True)
 def _f1(s: Scores) -> float:
     return s.f1.f1
 
 
-@metric("precision@{radius}", label="precision@{radius}", percent=True)
+@metric("precision@{radius}", label="precision@{radius}", digits=3, unit="0-1")
 def _precision(s: Scores) -> float:
     return s.f1.precision
 
 
-@metric("recall@{radius}", label="recall@{radius}", percent=True)
+@metric("recall@{radius}", label="recall@{radius}", digits=3, unit="0-1")
 def _recall(s: Scores) -> float:
     return s.f1.recall
 
@@ -261,7 +270,7 @@ def _rmse(s: Scores) -> float:
     return s.counts.rmse
 
 
-@metric("nmae", label="nMAE", digits=4)
+@metric("nmae", label="nMAE (per image, /(gt+1))", digits=4)  # not Tr-nMAE (per flight, /gt)
 def _nmae(s: Scores) -> float:
     return s.counts.nmae
 

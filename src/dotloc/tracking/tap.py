@@ -13,7 +13,8 @@ As the DroneCrowd MOT toolkit computes it (VisDrone/DroneCrowd,
    yet taken (at that tau) with the largest ``ov >= tau`` (the first in GT order on ties): a
    true positive; with none it is a false positive.
 4. All sequences' tracks are pooled and stably sorted by score; precision ``TP / (TP + FP)``,
-   recall ``TP / #GT tracks``, and AP is VOC's all-point interpolated area, x 100.
+   recall ``TP / #GT tracks``, and AP is VOC's all-point interpolated area (``VOCap.m``, the
+   area L-AP takes too: :func:`dotloc.evaluation.lap.voc_ap`), x 100.
 
 T-AP@10, @15, @20 are AP at tau = 0.10, 0.15, 0.20; T-mAP is their mean.
 
@@ -30,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from dotloc.evaluation.lap import voc_ap
 from dotloc.tracking.mot import TrackSet
 
 TAP_THRESHOLDS = (0.10, 0.15, 0.20)
@@ -50,15 +52,6 @@ class TrackAP:
         out = {"t_map": self.t_map}
         out.update({f"t_ap_{round(t * 100)}": v for t, v in self.ap.items()})
         return out
-
-
-def voc_ap(recall: np.ndarray, precision: np.ndarray) -> float:
-    """VOC all-point interpolated AP (``VOCap.m``), as a fraction."""
-    mrec = np.concatenate([[0.0], recall, [1.0]])
-    mpre = np.concatenate([[0.0], precision, [0.0]])
-    mpre = np.maximum.accumulate(mpre[::-1])[::-1]
-    idx = np.nonzero(mrec[1:] != mrec[:-1])[0] + 1
-    return float(np.sum((mrec[idx] - mrec[idx - 1]) * mpre[idx]))
 
 
 def _gt_tracks(gt: TrackSet, n_frames: int | None) -> tuple[np.ndarray, np.ndarray]:
