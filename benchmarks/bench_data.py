@@ -8,9 +8,17 @@ folder, then, in one process with one OpenCV / torch thread (what a DataLoader w
 3. the training pipeline stage by stage, with the default augmentation and mosaic p:
    decode (image + labels, 1 + 3 frames for a mosaic), mosaic, augment, pad + normalise, and
    Gaussian targets (dotloc.targets.gaussian_targets on CPU);
-4. the DotDataset end to end, and through a DataLoader with ``--workers`` processes.
+4. the DotDataset end to end, and through a DataLoader with ``--workers`` processes;
+5. the verdict, last: samples/s of one loader worker with the default recipe
+   (conf/data/upcount.yaml: photometric augmentation on the device, mosaic partners from the
+   batch, uint8 batches) against all augmentation on the CPU (photometric=cpu, partners drawn
+   from the whole set and decoded, float32 normalised in the worker), the two measured in
+   alternating batches of the same frames so that a machine shared with other work slows both
+   alike. The device photometric time is measured on CPU tensors and printed on its own line; it
+   runs on the GPU in training and is not in the worker's figure.
 
 Usage: python benchmarks/bench_data.py [--samples 24] [--frames 8] [--points 300] [--workers 2]
+       [--rounds 3] [--batch 8] [--verdict-only]
 """
 
 from __future__ import annotations
@@ -27,13 +35,16 @@ import albumentations as A
 import cv2
 import numpy as np
 import torch
+from omegaconf import OmegaConf
 
 from dotloc.data import DotDataModule, collate_samples, read_image
 from dotloc.data.augment import augment, seed_augmentation
 from dotloc.data.images import jpeg_decoder
 from dotloc.data.mosaic import mosaic
-from dotloc.data.network_input import fit_to_network, to_chw_uint8
+from dotloc.data.network_input import Normalizer, fit_to_network, to_chw_uint8
 from dotloc.targets import gaussian_targets
+
+RECIPE = Path(__file__).resolve().parents[1] / "conf" / "data" / "upcount.yaml"
 
 FRAME = (3840, 2160)
 NETWORK = (3840, 2176)
@@ -49,16 +60,21 @@ def textured_frame(seed: int) -> np.ndarray:
     return np.clip(image, 0, 255).astype(np.uint8)
 
 
-def write_tree(root: Path, frames: int, points: int) -> list[Path]:
-    """An UP-COUNT tree with one training sequence of ``frames`` 4K frames."""
+def write_tree(root: Path, frames: int, points: int, copies: int = 1) -> list[Path]:
+    """An UP-COUNT tree with one training sequence of ``frames`` 4K frames, each file written
+    ``copies`` times under its own name (decoding a copy costs what decoding a new frame does)."""
     (root / "train.txt").write_text("0001\n")
     rng = np.random.default_rng(0)
     paths = []
-    for i in range(frames):
+    encoded = []
+    for i in range(frames * copies):
         stem = f"0001__{i:04d}__60.0"
         image_path = root / "images" / "0001" / f"{stem}.jpg"
         image_path.parent.mkdir(parents=True, exist_ok=True)
-        cv2.imwrite(str(image_path), textured_frame(i), [cv2.IMWRITE_JPEG_QUALITY, 92])
+        if i < frames:
+            _, data = cv2.imencode(".jpg", textured_frame(i), [cv2.IMWRITE_JPEG_QUALITY, 92])
+            encoded.append(data.tobytes())
+        image_path.write_bytes(encoded[i % frames])
         label = root / "labels" / "0001" / f"{stem}.txt"
         label.parent.mkdir(parents=True, exist_ok=True)
         xy = rng.uniform(0, [FRAME[0] - 1, FRAME[1] - 1], (points, 2))
@@ -89,6 +105,7 @@ def bench_stages(dm: DotDataModule, samples: int, device_normalise: bool) -> flo
     reader = mosaic_set.source
     compose = dataset.augmentation
     seed_augmentation(compose, np.random.default_rng(0))
+    normalizer = Normalizer(dm.mean, dm.std)
     rng = np.random.default_rng(0)
     times = {"decode": 0.0, "mosaic": 0.0, "augment": 0.0, "pad_normalise": 0.0, "targets": 0.0}
     n_mosaic = 0
@@ -107,7 +124,7 @@ def bench_stages(dm: DotDataModule, samples: int, device_normalise: bool) -> flo
         image, points = augment(compose, image, points)
         t3 = time.perf_counter()
         image, points, _ = fit_to_network(image, points, dm.image_size, dm.pad_mode)
-        tensor = to_chw_uint8(image) if device_normalise else dataset.normalizer(image)
+        tensor = to_chw_uint8(image) if device_normalise else normalizer(image)
         t4 = time.perf_counter()
         gaussian_targets([torch.from_numpy(points)], dm.image_size, dm.mask_size)
         t5 = time.perf_counter()
@@ -204,26 +221,90 @@ def bench_loader(dm: DotDataModule, samples: int, workers: int) -> None:
     )
 
 
+def recipe() -> dict:
+    """The default recipe's augmentation and mosaic options (conf/data/upcount.yaml)."""
+    conf = OmegaConf.to_container(OmegaConf.load(RECIPE), resolve=False)
+    return {"augment": conf["augment"], "mosaic": conf["mosaic"]}
+
+
+def verdict(root: Path, rounds: int, batch: int) -> str:
+    """Per-worker samples/s, default recipe vs all augmentation on the CPU, interleaved."""
+    options = recipe()
+    common = {"batch_size": batch, "num_workers": 0, "frame_size": FRAME}
+    new = DotDataModule("upcount", root, NETWORK, MASK, **common, **options)
+    cpu_options = {
+        "augment": {**options["augment"], "photometric": "cpu"},
+        "mosaic": {**options["mosaic"], "partners": "dataset"},
+    }
+    old = DotDataModule("upcount", root, NETWORK, MASK, **common, **cpu_options)
+    new_set, old_set = new.build_dataset("train"), old.build_dataset("train")
+    photometric = new.device_photometric()
+    n = len(new_set)
+    rng = np.random.default_rng(0)
+    seconds = {"new": 0.0, "old": 0.0, "device": 0.0}
+    collate_samples(new_set.__getitems__(list(range(min(n, batch)))))  # warm up both paths
+    collate_samples(old_set.__getitems__([0]))
+    for _ in range(rounds):
+        indices = [int(i) for i in rng.permutation(n)[:batch]]
+        for name, dataset in (("old", old_set), ("new", new_set)):
+            start = time.perf_counter()
+            out = collate_samples(dataset.__getitems__(indices))
+            seconds[name] += time.perf_counter() - start
+        start = time.perf_counter()
+        photometric(out["image"], 0, indices, out["content_size"])
+        seconds["device"] += time.perf_counter() - start
+    samples = rounds * batch
+    rate = {name: samples / value for name, value in seconds.items()}
+    print(
+        f"\nVerdict: {rounds} alternating rounds of one batch of {batch} 4K samples per path, "
+        f"one thread ({os.cpu_count()} CPU cores, shared):"
+    )
+    print(
+        f"  all augmentation on the CPU (photometric=cpu, mosaic partners=dataset, float32): "
+        f"{1000 / rate['old']:7.1f} ms/sample"
+    )
+    print(
+        f"  default recipe (photometric=device, mosaic partners=batch, uint8):              "
+        f"{1000 / rate['new']:7.1f} ms/sample"
+    )
+    print(
+        f"  device photometric, here on CPU tensors (one thread; on the GPU in training, "
+        f"not in the worker figure): {1000 / rate['device']:7.1f} ms/sample"
+    )
+    return (
+        f"4K training samples/s per worker: {rate['new']:.2f} (default recipe) vs "
+        f"{rate['old']:.2f} (all augmentation on the CPU): {rate['new'] / rate['old']:.2f}x"
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=24, help="samples per measurement")
     parser.add_argument("--frames", type=int, default=8, help="4K frames written")
     parser.add_argument("--points", type=int, default=300, help="head points per frame")
     parser.add_argument("--workers", type=int, default=2, help="DataLoader workers (0: skip)")
+    parser.add_argument("--rounds", type=int, default=3, help="verdict: batches per path")
+    parser.add_argument("--batch", type=int, default=8, help="verdict: batch size (the recipe's)")
+    parser.add_argument("--verdict-only", action="store_true", help="skip sections 1-4")
     args = parser.parse_args()
     cv2.setNumThreads(1)
     torch.set_num_threads(1)
     with tempfile.TemporaryDirectory(prefix="bench_data_") as tmp:
         root = Path(tmp)
         start = time.perf_counter()
-        paths = write_tree(root, args.frames, args.points)
+        copies = max(1, -(-args.batch // args.frames))  # a batch of distinct files
+        paths = write_tree(root, args.frames, args.points, copies)
         print(
             f"wrote {args.frames} frames of {FRAME[0]}x{FRAME[1]} with {args.points} points each "
             f"in {time.perf_counter() - start:.1f} s; JPEG decoder in use: {jpeg_decoder()}"
         )
-        bench_decoders(paths)
+        if args.verdict_only:
+            print(verdict(root, args.rounds, args.batch))
+            return
+        bench_decoders(paths[: args.frames])
+        cpu = {"augment": {"photometric": "cpu"}}  # sections 2-4: every transform in the worker
         dm = DotDataModule(
-            "upcount", root, NETWORK, MASK, batch_size=8, num_workers=0, frame_size=FRAME
+            "upcount", root, NETWORK, MASK, batch_size=8, num_workers=0, frame_size=FRAME, **cpu
         )
         bench_transforms(dm)
         bench_stages(dm, args.samples, device_normalise=False)
@@ -236,6 +317,7 @@ def main() -> None:
                 num_workers=0,
                 frame_size=FRAME,
                 normalize_on_device=True,
+                **cpu,
             ),
             args.samples,
             device_normalise=True,
@@ -244,6 +326,7 @@ def main() -> None:
         bench_loader(dm, args.samples, 0)
         if args.workers:
             bench_loader(dm, args.samples, args.workers)
+        print(verdict(root, args.rounds, args.batch))
 
 
 if __name__ == "__main__":
