@@ -8,6 +8,7 @@ defaults:
 task_name: convert
 official: ???
 out: ???
+overwrite: false        # out= an existing file (maybe a training checkpoint): refused; true: replace it
 # Normalisation to store with the model; null: upcount for 4K-trained files, dronecrowd for Full HD.
 dataset: null
 # The published files are read through an allow-list of the classes they hold (no code runs);

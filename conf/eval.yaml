@@ -32,6 +32,7 @@ bootstrap:
 # preds=: a labelled image without prediction file: error | empty (no detections) | skip
 missing: error
 write_predictions: true   # ckpt= and baseline=: write predictions/<stem>_loc.txt
+overwrite: false          # hydra.run.dir= holding another run's records: refused; true: replace them
 
 # baseline=blob: the grid searched on the val split (dotloc.baselines.tune_blob_detector).
 blob:

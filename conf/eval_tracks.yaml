@@ -16,6 +16,7 @@ split: test             # data=: the split's sequences (<root>/<split>.txt, MOT1
 sequences: null         # only these sequence names; null: every GT sequence
 missing: error          # a GT sequence without <seq>.txt: error | empty (no tracks)
 out: null               # output folder; null: this run's Hydra directory
+overwrite: false        # a run directory or out= holding another run's records: refused; true: replace them
 
 box_size: 20            # points are scored as box_size x box_size boxes centred on them
 threshold: 0.5          # CLEAR / Identity IoU match threshold (TrackEval 0.5; the anchors: 0.0)

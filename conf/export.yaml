@@ -6,7 +6,9 @@ defaults:
   - override hydra/job_logging: stdout
 
 ckpt: null            # a dotloc checkpoint (from training or src/convert.py)
+allow_nonfinite: false  # load a checkpoint with NaN / inf weights (a diverged run) anyway
 out: null             # the .onnx file to write; null: the checkpoint's path with .onnx
+overwrite: false      # out= an existing file other than an .onnx: refused; true: replace it
 opset: 17             # ONNX opset
 height: null          # example input height; null: the training size stored, else 384
 width: null           # example input width; null: the training size stored, else 640

@@ -14,11 +14,13 @@ task_name: track
 
 input: ???
 out: null               # output folder; null: this run's Hydra directory (logs/track/runs/...)
+overwrite: false        # a run directory or out= holding another run's records: refused; true: replace them
 
 # Detections: model (exactly one of ckpt / onnx / baseline, as src/predict.py) or simulated
 # (from the input's ground truth with misses, false positives and jitter: for measuring trackers)
 detections: model
 ckpt: null
+allow_nonfinite: false  # load a checkpoint with NaN / inf weights (a diverged run) anyway
 onnx: null
 baseline: null
 blob:
@@ -45,7 +47,8 @@ half: null
 
 max_frames: null        # stop each sequence after this many frames
 altitude_m: null        # flight altitude for the metric gate when seqinfo.ini has none
-focal_px: 2712.7        # ground px per metre = focal_px / altitude (DJI Mini 2 at 3840 px)
+focal_px: null          # ground px per metre = focal_px / altitude; null: the DJI Mini 2 at
+                        # 3840 px (dotloc.video.camera); give your frames' focal length otherwise
 
 video:
   outputs: true         # the VideoCounter outputs per sequence (positions, crossings, video)

@@ -6,6 +6,7 @@
 
 ckpt: null              # a dotloc checkpoint (from training, or src/convert.py for published ones)
 baseline: null          # blob: the training-free difference-of-Gaussians baseline
+allow_nonfinite: false  # load a checkpoint with NaN / inf weights (a diverged run) anyway
 
 # Inference strategy: the paper's Table 3 rows are strategy=full (Dot, Dot + PD) and
 # strategy=sliding_window (Dot + SW: tiles=[2,2] for Full HD, [4,4] for 4K).

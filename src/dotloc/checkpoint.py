@@ -18,9 +18,12 @@ saving leaves the previous checkpoint intact.
 
 from __future__ import annotations
 
+import logging
 import os
 import pickle
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from contextvars import ContextVar
 from pathlib import Path
 from typing import Any
 
@@ -30,6 +33,7 @@ from dotloc.checkpoint_allow_list import is_published_layout, load_allow_listed,
 from dotloc.checkpoint_format import (
     FORMAT,
     atomic_torch_save,
+    check_finite,
     check_normalization,
     check_structure,
     load_network_state,
@@ -41,10 +45,14 @@ from dotloc.errors import CheckpointError
 from dotloc.models.factory import check_model_config, model_from_config
 from dotloc.models.official import model_from_official
 
+log = logging.getLogger(__name__)
+
 # Re-exported: the file-level helpers live in dotloc.checkpoint_format, below the models.
 __all__ = [
     "FORMAT",
+    "allowing_nonfinite",
     "atomic_torch_save",
+    "check_finite",
     "check_normalization",
     "check_structure",
     "load_model",
@@ -54,6 +62,27 @@ __all__ = [
     "read_checkpoint",
     "save_model_checkpoint",
 ]
+
+
+#: Whether :func:`load_model` accepts NaN / inf weights (a program's ``allow_nonfinite=true``,
+#: set by :func:`dotloc.cli.hydra_entry` for the whole task).
+_ALLOW_NONFINITE: ContextVar[bool] = ContextVar("dotloc_allow_nonfinite", default=False)
+
+
+@contextmanager
+def allowing_nonfinite(allow: bool = True) -> Iterator[None]:
+    """Within the block, :func:`load_model` loads checkpoints with NaN / inf weights (with a
+    warning) when ``allow`` is true, instead of refusing them."""
+    token = _ALLOW_NONFINITE.set(bool(allow))
+    try:
+        yield
+    finally:
+        _ALLOW_NONFINITE.reset(token)
+
+
+def nonfinite_allowed() -> bool:
+    """Whether NaN / inf weights are accepted here (see :func:`allowing_nonfinite`)."""
+    return _ALLOW_NONFINITE.get()
 
 
 def read_checkpoint(path: str | os.PathLike, map_location: Any = "cpu") -> dict[str, Any]:
@@ -112,13 +141,23 @@ def _allow_listed_dotloc(path: Path, map_location: Any, err: Exception) -> dict[
     ) from err
 
 
-def load_model(path: str | os.PathLike, map_location: Any = "cpu"):
+def load_model(
+    path: str | os.PathLike, map_location: Any = "cpu", allow_nonfinite: bool | None = None
+):
     """Load a dotloc checkpoint (from training or ``src/convert.py``) as ``(model, hparams)``.
 
     The model is in eval mode with its normalisation set. Published checkpoints of the authors
-    are refused with a message naming the conversion command.
+    are refused with a message naming the conversion command; so are weights with NaN or inf
+    values (a diverged run), unless ``allow_nonfinite`` (None: :func:`nonfinite_allowed`).
     """
     ckpt = read_checkpoint(path, map_location)
+    allow = nonfinite_allowed() if allow_nonfinite is None else bool(allow_nonfinite)
+    try:
+        check_finite(ckpt["state_dict"], str(path))
+    except CheckpointError as err:
+        if not allow:
+            raise
+        log.warning("allow_nonfinite=true: loading it anyway. %s", err)
     hparams = ckpt.get("hyper_parameters") or {}
     if "model" not in hparams:
         if "encoder_name" in hparams:

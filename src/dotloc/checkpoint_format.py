@@ -132,6 +132,32 @@ def check_normalization(norm: Any, channels: int, source: str) -> dict[str, list
     return out
 
 
+def check_finite(state: Mapping[str, torch.Tensor], source: str) -> None:
+    """Refuse a state dict with a NaN or infinite value in any floating-point tensor
+    (parameters and buffers), naming the first such tensor and how many there are.
+
+    Raises:
+        CheckpointError: the weights diverged (a NaN model finds no points and scores 0).
+    """
+    bad = [
+        key
+        for key, value in state.items()
+        if (value.is_floating_point() or value.is_complex()) and not bool(torch.isfinite(value).all())
+    ]
+    if not bad:
+        return
+    first = state[bad[0]]
+    n_nan = int(torch.isnan(first).sum())
+    n_inf = int(torch.isinf(first).sum())
+    more = f"; {len(bad)} tensors in all are not finite (e.g. {bad[:3]})" if len(bad) > 1 else ""
+    raise CheckpointError(
+        f"{source}: tensor {bad[0]!r} holds {n_nan} NaN and {n_inf} infinite value(s) of "
+        f"{first.numel()}{more}. The weights diverged (such a model finds no points). Use an "
+        "earlier checkpoint of the run (its checkpoints/ folder), or add allow_nonfinite=true "
+        "to load it anyway."
+    )
+
+
 def network_state(state_dict: dict[str, torch.Tensor], prefix: str = "network.") -> dict[str, torch.Tensor]:
     """The network's own entries of a LightningModule state dict, prefix removed."""
     return {k[len(prefix):]: v for k, v in state_dict.items() if k.startswith(prefix)}

@@ -20,6 +20,7 @@ from omegaconf import DictConfig
 
 from dotloc.errors import DotlocError
 from dotloc.option_types import check_command_line
+from dotloc.run_ownership import check_before_hydra as check_directories
 from dotloc.training.resolvers import register_resolvers
 
 T = TypeVar("T")
@@ -60,16 +61,37 @@ def hydra_entry(config_name: str) -> Callable[[Callable[[DictConfig], T]], Calla
 
     def decorate(task_function: Callable[[DictConfig], T]) -> Callable[[], T | None]:
         @functools.wraps(task_function)
+        def with_options(cfg: DictConfig) -> T:
+            if cfg.get("allow_nonfinite") is True:  # a diverged checkpoint, loaded on purpose
+                from dotloc.checkpoint import allowing_nonfinite  # torch: only when asked
+
+                with allowing_nonfinite():
+                    return task_function(cfg)
+            return task_function(cfg)
+
+        @functools.wraps(task_function)
         def main() -> T | None:
             register_resolvers()
+            check_before_hydra(config_name, sys.argv[1:])
             run = hydra.main(
                 version_base="1.3", config_path=str(config_dir()), config_name=config_name
             )
-            return run(task_function)()
+            return run(with_options)()
 
         return main
 
     return decorate
+
+
+def check_before_hydra(config_name: str, argv: list[str]) -> None:
+    """The directories the program would write, checked before Hydra writes ``.hydra/`` into
+    one (:func:`dotloc.run_ownership.check_before_hydra`); a refusal ends the program with its
+    message and exit status 2."""
+    try:
+        check_directories(config_name, argv)
+    except DotlocError as err:
+        print(f"error: {err}", file=sys.stderr)
+        sys.exit(2)
 
 
 def run_task(task: Callable[[], T]) -> T:

@@ -59,17 +59,19 @@ def number(
     maximum: float | None = None,
     above: float | None = None,
     example: str = "0.5",
+    below: float | None = None,
 ) -> Spec:
-    """A finite int or float in ``[minimum, maximum]`` (and ``> above`` when set)."""
-    parts = []
-    if above is not None:
-        parts.append(f"> {above:g}")
-    if minimum is not None and maximum is not None:
-        parts.append(f"in [{minimum:g}, {maximum:g}]")
-    elif minimum is not None:
-        parts.append(f">= {minimum:g}")
-    elif maximum is not None:
-        parts.append(f"<= {maximum:g}")
+    """A finite int or float in ``[minimum, maximum]`` (and ``> above``, ``< below`` when set)."""
+    low = f"({above:g}" if above is not None else f"[{minimum:g}" if minimum is not None else None
+    high = f"{below:g})" if below is not None else f"{maximum:g}]" if maximum is not None else None
+    if low and high:
+        description = f"a number in {low}, {high}"
+    elif low:
+        description = f"a number {'>' if above is not None else '>='} {low[1:]}"
+    elif high:
+        description = f"a number {'<' if below is not None else '<='} {high[:-1]}"
+    else:
+        description = "a number"
 
     def accepts(v: Any) -> bool:
         return (
@@ -77,9 +79,10 @@ def number(
             and (minimum is None or v >= minimum)
             and (maximum is None or v <= maximum)
             and (above is None or v > above)
+            and (below is None or v < below)
         )
 
-    return Spec(accepts, " ".join(["a number", *parts]), example)
+    return Spec(accepts, description, example)
 
 
 def boolean(example: str = "true") -> Spec:
@@ -174,6 +177,9 @@ def tile_counts(value: Any, option: str = "tiles") -> tuple[int, int]:
 
 # ---- the options ------------------------------------------------------------------------
 
+#: A peak threshold: a score strictly between 0 and 1.
+_SCORE = number(above=0, below=1, example="0.2")
+
 _BATCHES = Spec(
     (integer(0) | number(0, 1)).accepts,
     "an integer >= 0 (batches) or a number in [0, 1] (a fraction)",
@@ -234,7 +240,7 @@ TRAIN: dict[str, Spec] = {
     "optimizer.weight_decay": number(0, example="0.01"),
     "scheduler.eta_min": number(0, example="0.0"),
     "monitor.patience": integer(0, "20"),
-    "extraction.threshold": number(example="0.2"),
+    "extraction.threshold": _SCORE,
     "extraction.kernel": integer(1, "3"),
     "targets.sigma": number(above=0, example="0.5"),
     "targets.radius": integer(0, "1"),
@@ -242,14 +248,15 @@ TRAIN: dict[str, Spec] = {
     "loss.offset_weight": optional(number(0, example="0.1")),
 }
 
-# eval and predict: their point extraction and loaders (ranges of threshold etc. are checked
-# where they are used)
+# eval and predict: their point extraction and loaders
 INFERENCE: dict[str, Spec] = {
-    "threshold": optional(number(example="0.2")),
+    "threshold": optional(_SCORE),
     "kernel": optional(integer(1, "3")),
     "batch_size": integer(1, "4"),
     "half": optional(boolean()),
     "progress": boolean(),
+    "allow_nonfinite": boolean(),
+    "overwrite": boolean(),
 }
 
 EVAL: dict[str, Spec] = {
@@ -258,16 +265,18 @@ EVAL: dict[str, Spec] = {
     "thresholds": optional(list_of(number(above=0), example="[5, 10, 15]")),
     "relative": boolean(),
     "write_predictions": boolean(),
+    "mode": text("toolkit|strict", "toolkit or strict", "toolkit"),
     "blob.sigmas": list_of(number(above=0), example="[1.0, 2.0]"),
     "blob.thresholds": list_of(number(), example="[0.01, 0.02]"),
     "blob.max_val_images": optional(integer(1, "20")),
     "bootstrap.n_boot": integer(0, "1000"),
-    "bootstrap.level": number(above=0, example="0.95"),
+    "bootstrap.level": number(above=0, maximum=1, example="0.95"),
     "bootstrap.seed": integer(example="0"),
 }
 
 PREDICT: dict[str, Spec] = {
     **INFERENCE,
+    "max_pixels": optional(integer(1, "100000000")),
     "workers": integer(0, "2"),
     "skip_unreadable": boolean(),
     "blob.sigma": number(above=0, example="2.0"),
@@ -277,7 +286,35 @@ PREDICT: dict[str, Spec] = {
     "video.write_video": boolean(),
 }
 
+TRACK: dict[str, Spec] = {
+    **INFERENCE,
+    "max_frames": optional(integer(1, "300")),
+    "altitude_m": optional(number(above=0, example="60")),
+    "focal_px": optional(number(above=0, example="1356.4")),
+    "simulate.miss": number(0, 1, example="0.1"),
+    "simulate.false_positives": number(0, example="2.0"),
+    "simulate.jitter": number(0, example="1.5"),
+    "simulate.seed": integer(example="0"),
+    "blob.sigma": number(above=0, example="2.0"),
+    "video.outputs": boolean(),
+    "video.write_video": boolean(),
+    "video.line_y": optional(number(example="540")),
+    "evaluate": boolean(),
+    "evaluation.threshold": number(0, 1, example="0.5"),
+}
+
+EVAL_TRACKS: dict[str, Spec] = {
+    "overwrite": boolean(),
+    "box_size": number(above=0, example="20"),
+    "threshold": number(0, 1, example="0.5"),
+    "tap.thresholds": list_of(number(above=0, maximum=1), example="[0.1, 0.15, 0.2]"),
+    "tap.distance": number(above=0, example="25.0"),
+    "tap.n_frames": optional(integer(1, "300")),
+}
+
 EXPORT: dict[str, Spec] = {
+    "allow_nonfinite": boolean(),
+    "overwrite": boolean(),
     "opset": integer(1, "17"),
     "height": optional(integer(1, "384")),
     "width": optional(integer(1, "640")),
@@ -292,6 +329,9 @@ SCHEMA: dict[str, dict[str, Spec]] = {
     "eval": EVAL,
     "predict": PREDICT,
     "export": EXPORT,
+    "track": TRACK,
+    "eval_tracks": EVAL_TRACKS,
+    "convert": {"overwrite": boolean()},
 }
 
 

@@ -33,10 +33,34 @@ ISSUE_CASES = [
         ["baseline=blob", "thresholds=[abc]"],
         "thresholds=[abc]: expected a list of numbers > 0 or null; for example thresholds=[5",
     ),
-    ("eval", ["baseline=blob", "threshold=abc"], "threshold=abc: expected a number or null"),
+    ("eval", ["baseline=blob", "threshold=abc"], "threshold=abc: expected a number in (0, 1) or null"),
     ("predict", ["baseline=blob", "input=a.jpg", "threshold=abc"], "threshold=abc: expected a number"),
     ("predict", ["baseline=blob", "input=a.jpg", "batch_size=0"], "batch_size=0: expected an integer >= 1"),
 ]
+
+#: Out-of-range values of every program, refused before the task starts.
+RANGE_CASES = [
+    ("eval_tracks", ["tracks=t", "box_size=-20"], "box_size=-20: expected a number > 0"),
+    ("eval_tracks", ["tracks=t", "box_size=0"], "box_size=0: expected a number > 0"),
+    ("eval_tracks", ["tracks=t", "tap.thresholds=[2.0]"], "tap.thresholds=[2.0]: expected a list of numbers in (0, 1]"),
+    ("eval_tracks", ["tracks=t", "threshold=1.5"], "threshold=1.5: expected a number in [0, 1]"),
+    ("track", ["input=v", "max_frames=0"], "max_frames=0: expected an integer >= 1 or null"),
+    ("track", ["input=v", "simulate.miss=2"], "simulate.miss=2: expected a number in [0, 1]"),
+    ("predict", ["baseline=blob", "input=a.jpg", "threshold=1.5"], "threshold=1.5: expected a number in (0, 1)"),
+    ("eval", ["baseline=blob", "bootstrap.level=2"], "bootstrap.level=2: expected a number in (0, 1]"),
+    ("eval", ["baseline=blob", "mode=lenient"], "mode=lenient: expected toolkit or strict"),
+    ("train", ["extraction.threshold=0"], "extraction.threshold=0: expected a number in (0, 1)"),
+    ("export", ["ckpt=m.ckpt", "allow_nonfinite=maybe"], "allow_nonfinite=maybe: expected true or false"),
+]
+
+
+@pytest.mark.parametrize(("task", "args", "message"), RANGE_CASES)
+def test_out_of_range_values_of_every_program_end_with_status_2(task, args, message, capsys) -> None:
+    started = []
+    with hydra_job(task, args), pytest.raises(SystemExit) as info:
+        run_task(lambda: started.append(True))
+    assert info.value.code == 2 and not started
+    assert capsys.readouterr().err.startswith(f"error: {message}")
 
 
 @contextmanager
@@ -115,7 +139,7 @@ def test_wrong_values_are_refused_naming_option_and_value(task, override, messag
         ("train", ["data.max_samples={train:2,val:1}", "optimizer.lr=1e-3", "seed=-3", "test=false"]),
         ("train", ["encoder=resnet18", "loss.name=whatever", "~trainer.profiler", "trainer.max_epochs=${seed}"]),
         ("eval", ["thresholds=[5,10.5]", "threshold=null", "threshold=0.3", "kernel=5"]),
-        ("predict", ["threshold=1.5", "video.fps=null", "workers=0"]),  # ranges: checked where used
+        ("predict", ["threshold=0.5", "video.fps=null", "workers=0"]),
     ],
 )
 def test_good_values_pass(task, overrides) -> None:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import os
 import warnings
 from pathlib import Path
@@ -124,6 +125,8 @@ def _max_diff(session: Any, model: nn.Module, batch: torch.Tensor, n_out: int) -
     for e, g in zip(expected, got):
         if e.shape != g.shape:
             return float("inf")
+        if not (np.isfinite(e).all() and np.isfinite(g).all()):
+            return float("nan")  # NaN > tolerance is false: never let it pass as a difference
         diffs.append(float(np.abs(e - g).max()))
     return max(diffs)
 
@@ -205,7 +208,14 @@ def _verify(
     diff = _max_diff(session, model, batch, n_out)
     with torch.inference_mode():
         scale = max(1.0, float(model(batch)[0].abs().max()))
-    if diff > tolerance * scale:
+    if math.isnan(diff) or math.isnan(scale):
+        raise DotlocError(
+            f"The ONNX check for {path} failed: the outputs on a batch of two are not finite "
+            "(NaN or inf) in PyTorch or onnxruntime, so the model cannot be checked and the file "
+            "was not written. The checkpoint's weights have likely diverged; export an earlier "
+            "checkpoint of the run."
+        )
+    if not diff <= tolerance * scale:
         raise DotlocError(
             f"The ONNX graph for {path} differs from PyTorch by {diff:.3g} on a batch of two "
             f"(tolerance {tolerance * scale:.3g}), so it was not written. Try another opset."
@@ -214,7 +224,7 @@ def _verify(
         m = int(model.multiple)
         other = torch.randn(1, 3, height + m // 2, width + m // 2, generator=generator).to(device)
         other_diff = _max_diff(session, model, other, n_out)
-        if other_diff > tolerance * scale:
+        if not other_diff <= tolerance * scale:
             raise ConfigError(
                 f"dynamic_hw=true: the traced graph is only right at {height} x {width} (at "
                 f"{height + m // 2} x {width + m // 2} it differs from PyTorch by {other_diff:.3g}), "

@@ -37,10 +37,12 @@ from dotloc.evaluation.frames import Frame
 from dotloc.evaluation.frames_file import frames_file_name, write_frames
 from dotloc.evaluation.metrics_file import METRICS_FILE, metrics_document, write_json
 from dotloc.evaluation.scores import lookup, summary_keys
+from dotloc.run_files import RUN_FILE, read_json_object
 
-RUN_FILE = "run.json"
 EPOCHS_FILE = "epochs.jsonl"
 CONFIG_FILE = "config.yaml"
+#: What run.json says of how the last attempt ended; a resumed run drops them when it starts.
+ATTEMPT_KEYS = ("error", "signal")
 
 log = logging.getLogger(__name__)
 
@@ -51,13 +53,9 @@ def read_record(path: str | os.PathLike) -> dict[str, Any]:
     path = Path(path)
     if not path.is_file():
         return {}
-    try:
-        record = json.loads(path.read_text())
-        if isinstance(record, dict):
-            return record
-        problem = f"holds a JSON {type(record).__name__}, not an object"
-    except (UnicodeDecodeError, json.JSONDecodeError) as err:
-        problem = f"is not valid JSON ({err})"
+    record, problem = read_json_object(path)  # the one reader of run records (dotloc.run_files)
+    if problem is None:
+        return record
     aside = path.with_name(path.name + ".corrupt")
     os.replace(path, aside)
     log.warning("%s %s; moved it to %s and started a new record.", path, problem, aside)
@@ -146,6 +144,8 @@ class RunRecord(Callback):
         previous = read_record(self.run_dir / RUN_FILE) if trainer.is_global_zero else {}
         self._before = previous
         self._epochs_trimmed = False
+        # a resumed run starts clean: the error of the attempt it continues no longer holds
+        previous = {k: v for k, v in previous.items() if k not in ATTEMPT_KEYS}
         self.record = {
             **previous,
             **self.summary,
@@ -213,10 +213,13 @@ class RunRecord(Callback):
             return
         status = "interrupted" if isinstance(exception, KeyboardInterrupt) else "failed"
         error = f"{type(exception).__name__}: {exception}"
+        signal_name = getattr(exception, "signal_name", None)  # dotloc.training.signals
         on_disk = self._before if self._before is not None else read_record(self.run_dir / RUN_FILE)
         if on_disk.get("status") == "finished":
             # a failed attempt to continue a finished run: keep that run's record, note the attempt
             attempt = {"status": status, "error": error, "at": time.strftime("%Y-%m-%dT%H:%M:%S")}
+            if signal_name:
+                attempt["signal"] = signal_name
             for key in ("epochs", "best_val", "best_epoch"):
                 if key in self.record:
                     attempt[key] = self.record[key]
@@ -224,6 +227,8 @@ class RunRecord(Callback):
             self.record = {**on_disk, "last_attempt": attempt}
         else:
             self.record = {**on_disk, **self.summary, **self.record, "status": status, "error": error}
+            if signal_name:
+                self.record["signal"] = signal_name
             self.record.setdefault("run_dir", str(self.run_dir))
             self.record.update(self._checkpoints(trainer))
         try:

@@ -25,6 +25,17 @@ from lightning.pytorch.callbacks import Callback
 from omegaconf import DictConfig, OmegaConf
 
 from dotloc.errors import ConfigError, RunDirError
+from dotloc.run_ownership import is_first_process
+
+__all__ = [
+    "RelocatedCheckpoints",
+    "check_new_run_dir",
+    "check_outputs_inside",
+    "is_first_process",
+    "lock_run_dir",
+    "relocate",
+    "remap_paths",
+]
 
 try:
     import fcntl
@@ -36,18 +47,6 @@ LOCK_FILE = ".lock"
 OWN_ENTRIES = frozenset({".hydra", LOCK_FILE})
 #: Config keys naming folders a training writes into.
 OUTPUT_KEYS = frozenset({"dirpath", "save_dir", "default_root_dir", "run_dir", "output_dir"})
-
-
-def is_first_process() -> bool:
-    """Whether this is the first process of a (possibly distributed) training: the one that
-    locks and checks the run directory. Lightning's DDP workers (``LOCAL_RANK`` > 0), other
-    nodes (``NODE_RANK`` > 0) and torchrun / SLURM ranks > 0 share rank 0's directory."""
-    for key in ("RANK", "LOCAL_RANK", "SLURM_PROCID", "JSM_NAMESPACE_RANK"):
-        if key in os.environ:
-            if int(os.environ[key]) != 0:
-                return False
-            break
-    return int(os.environ.get("NODE_RANK", "0") or 0) == 0
 
 
 @contextmanager

@@ -31,6 +31,7 @@ from dotloc.reporting.seed_groups import group_runs
 from dotloc.training.config import model_arguments, resolve_train_config
 from dotloc.training.csv_log import keep_csv_history
 from dotloc.training.module import DotModule
+from dotloc.training.nonfinite import NonFiniteGuard
 from dotloc.training.records import CONFIG_FILE, RunRecord, read_record
 from dotloc.training.run_dir import (
     RelocatedCheckpoints,
@@ -40,6 +41,7 @@ from dotloc.training.run_dir import (
     lock_run_dir,
     relocate,
 )
+from dotloc.training.signals import ending_on_signals
 
 log = logging.getLogger(__name__)
 
@@ -182,6 +184,7 @@ def build_callbacks(cfg: DictConfig, summary: dict[str, Any], has_logger: bool) 
             continue
         callbacks.append(instantiate(cb))
     callbacks.append(RelocatedCheckpoints())
+    callbacks.append(NonFiniteGuard())
     callbacks.append(RunRecord(cfg.paths.output_dir, summary, cfg.monitor.metric, cfg.monitor.mode))
     return callbacks
 
@@ -258,7 +261,7 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     if cfg.get("skip_finished") and ckpt_path is None and (done := finished_run(cfg, run_dir)) is not None:
         return done
     first = is_first_process()  # DDP workers share the first process's directory and lock
-    with lock_run_dir(run_dir) if first else nullcontext(run_dir):
+    with ending_on_signals(run_dir), lock_run_dir(run_dir) if first else nullcontext(run_dir):
         if first and ckpt_path is None:
             check_new_run_dir(run_dir)
         with naming_disk_full(run_dir, hint=DISK_FULL_HINT):
