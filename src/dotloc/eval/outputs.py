@@ -151,7 +151,8 @@ def _fmt(value: float, digits: int = 2) -> str:
 
 
 def _shown(m: Metric, value: float) -> str:
-    """A metric's value as the console shows it: a count, or a number (rates in percent)."""
+    """A metric's value as the console shows it: a count, or a number as metrics.json holds it
+    (times 100 for a metric registered with ``percent``)."""
     if m.kind is int:
         return str(int(value))
     return _fmt(100 * value if m.percent else value, m.digits)
@@ -159,16 +160,15 @@ def _shown(m: Metric, value: float) -> str:
 
 def summary_rows(result: EvaluationResult) -> list[tuple[str, str]]:
     """(metric, value) pairs of the console summary: every registered metric under its label
-    (F1, precision and recall in percent), then what the L-AP left out."""
+    with its unit (L-AP in %, F1, precision and recall 0-1 as in metrics.json), then what
+    the L-AP left out."""
     lap = result.lap
     radius = result.scores.f1_radius
     values = result.values()
     span = f"{min(result.thresholds):g}..{max(result.thresholds):g}" if result.thresholds else ""
     rows = []
     for m in registered():
-        name = m.title(radius)
-        if m.key == "lmap" and span:
-            name += f" (τ {span} px)"
+        name = m.heading(radius, f"τ {span} px" if m.key == "lmap" and span else "")
         rows.append((name, _shown(m, values[m.name(radius)])))
         if m.key == "lmap" and result.interval is not None:
             ci = result.interval
@@ -188,7 +188,7 @@ def summary_rows(result: EvaluationResult) -> list[tuple[str, str]]:
 
 
 def summary_table(result: EvaluationResult) -> Table:
-    """A rich table of the main numbers (F1, precision and recall in percent)."""
+    """A rich table of the main numbers, each labelled with its unit."""
     info = result.info
     where = "/".join(str(info[k]) for k in ("dataset", "split") if info.get(k))
     title = f"{result.label} on {where} ({result.mode} mode)" if where else result.label

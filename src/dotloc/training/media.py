@@ -61,16 +61,31 @@ class PredictionSamples(Callback):
 
 
 class LapPlot(Callback):
-    """After test: the L-AP-vs-threshold PNG in the run directory (and on W&B)."""
+    """After test: the L-AP-vs-threshold PNG in the run directory (and on W&B), one curve per
+    test of the run. With a second test on held-out styles (``test_held_out``) the curves are
+    labelled ``test, in-style`` and ``test_held_out, held-out styles``."""
 
     def __init__(self, run_dir: str | os.PathLike, label: str = "test") -> None:
         self.path = Path(run_dir) / "lap_curve.png"
         self.label = label
+        self.curves: dict[str, dict] = {}
 
     def on_test_end(self, trainer, pl_module) -> None:
         values = getattr(pl_module, "test_results", None)
         if not values or not trainer.is_global_zero or not values.get("ap"):
             return
-        plot_lap_curves({self.label: values["ap"]}, self.path)
+        self.curves[getattr(pl_module, "test_stage", "test")] = values["ap"]
+        plot_lap_curves(lap_curve_labels(self.curves, self.label), self.path)
         for logger in wandb_loggers(trainer):
             logger.log_image(key="test/lap_curve", images=[str(self.path)])
+
+
+def lap_curve_labels(curves: dict[str, dict], label: str = "test") -> dict[str, dict]:
+    """The curves of a run's tests (by stage: ``test``, ``test_held_out``) under their plot
+    labels: ``label`` for the one test, ``<label>, in-style`` beside a held-out test."""
+    held_out = "test_held_out" in curves
+    names = {
+        "test": f"{label}, in-style" if held_out else label,
+        "test_held_out": "test_held_out, held-out styles",
+    }
+    return {names.get(stage, stage): curve for stage, curve in curves.items()}
