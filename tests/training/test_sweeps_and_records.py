@@ -162,3 +162,91 @@ def test_skip_finished_completes_a_sweep_without_retraining(tiny_data, tmp_path)
     other = run_script("train.py", ["-m", "loss=pdl", "seed=3", "skip_finished=true",
                                     *tiny_overrides(tiny_data, sweep / "x"), *FAST, f"hydra.sweep.dir={sweep}"])
     assert other.returncode == 2 and "another configuration" in other.stderr
+
+
+def _record(root: Path, name: str, metrics: dict, **record) -> Path:
+    run = root / name
+    run.mkdir(parents=True)
+    (run / "run.json").write_text(json.dumps({"encoder": "resnet18", "loss": "pdl", "pd": True, "data": "synthetic",
+                                              "status": "finished", "epochs": 40, **record}))
+    (run / "metrics.json").write_text(json.dumps(metrics))
+    return run
+
+
+def test_run_browser_without_runs_says_how_to_make_one(tmp_path) -> None:
+    result = run_script("runs.py", [], cwd=tmp_path)  # no logs/ here
+    assert result.returncode == 0, result.stderr
+    assert "No runs yet under logs" in result.stdout
+    assert "python src/train.py experiment=quickstart" in result.stdout and not result.stderr
+    (tmp_path / "logs").mkdir()  # a log folder without a run record says the same
+    assert "No runs yet under logs" in run_script("runs.py", [], cwd=tmp_path).stdout
+    typo = run_script("runs.py", [str(tmp_path / "nowhere")], cwd=tmp_path)  # a folder named by hand
+    assert typo.returncode == 2 and "No such directory" in typo.stderr and "nowhere" in typo.stderr
+
+
+def test_run_listing_fits_80_columns_with_the_held_out_score(tmp_path) -> None:
+    sweep = tmp_path / "logs" / "train" / "multiruns" / "2026-12-13_10-00-00"
+    _record(sweep, "a_very_long_job_name_for_the_listing_0", {"lmap": 52.346, "test_held_out": {"lmap": 61.789}},
+            encoder="tu-convnext_tiny", status="interrupted")
+    env = {"COLUMNS": "80"}
+    one = run_script("runs.py", ["--logs", str(tmp_path / "logs")], env=env)
+    assert one.returncode == 0, one.stderr
+    lines = one.stdout.splitlines()
+    assert max(len(line) for line in lines) <= 80
+    assert "1 run under" in one.stdout and "1 runs" not in one.stdout
+    (row,) = [line for line in lines if "52.35" in line]  # the whole run on one line, no wrapping
+    assert "61.79" in row and "_0" in row and "…" in row  # held-out column; the name keeps its end
+    assert "held-out" in one.stdout
+    _record(sweep, "b", {"lmap": 40.0})
+    two = run_script("runs.py", ["--logs", str(tmp_path / "logs")], env=env)
+    assert "2 runs under" in two.stdout and max(len(line) for line in two.stdout.splitlines()) <= 80
+    (row,) = [line for line in two.stdout.splitlines() if "40.00" in line]
+    assert row.split()[-2:] == ["-", "finished"]  # no held-out test: a dash
+
+
+def test_report_leaves_committed_results_untouched(tmp_path, capsys) -> None:
+    from dotloc.entry_points.runs import main
+
+    from .conftest import ROOT
+
+    committed = {p: (p.read_bytes(), p.stat().st_mtime_ns) for p in ROOT.glob("results/*/report*/*") if p.is_file()}
+    assert committed  # the records this guards
+    logs = tmp_path / "logs"
+    assert main(["report", str(ROOT / "results" / "recipe_v4"), "seed=1", "--logs", str(logs), "--n-boot", "10"]) == 0
+    assert {p: (p.read_bytes(), p.stat().st_mtime_ns) for p in committed} == committed
+    out = logs / "reports" / "recipe_v4"
+    assert (out / "ablation.md").read_text().count("(n=1)") >= 3
+    assert f"markdown: {out / 'ablation.md'}" in capsys.readouterr().out.replace("\n", "")
+
+
+def test_default_report_dir_stays_under_the_logs(tmp_path) -> None:
+    from dotloc.reporting.report import default_report_dir
+
+    logs = tmp_path / "logs"
+    sweep = logs / "train" / "multiruns" / "x"
+    sweep.mkdir(parents=True)
+    assert default_report_dir(sweep, logs) == sweep / "report"  # a sweep of one's own: beside it
+    assert default_report_dir(logs, logs) == logs / "reports" / "latest"
+    assert default_report_dir(tmp_path / "results" / "recipe_v4", logs) == logs / "reports" / "recipe_v4"
+
+
+def test_wrong_typed_metrics_are_named_by_the_report(tmp_path, capsys) -> None:
+    from dotloc.entry_points.runs import main
+    from dotloc.run_files import metrics_problems
+
+    assert metrics_problems({"mode": "toolkit", "lmap": 50.0, "ap": {"5": 1, "10": None}, "checkpoint": "x"}) == []
+    assert metrics_problems({"lmap": "high", "mae": True, "ap": [1, 2], "test_held_out": {"f1@5": [0.5]}}) == [
+        "'lmap' is \"high\", not a number", "'mae' is true, not a number",
+        "'ap' is [1, 2], not an object of AP per threshold", "'test_held_out.f1@5' is [0.5], not a number",
+    ]
+    assert metrics_problems({"ap": {"10": "x"}, "test_held_out": 3}) == [
+        "'ap.10' is \"x\", not a number", "'test_held_out' is 3, not an object of test metrics"]
+    _record(tmp_path, "good", {"lmap": 50.0}, seed=1)
+    bad = _record(tmp_path, "bad", {"lmap": "50,1", "ap": {"10": "x"}}, seed=2)
+    assert main([str(tmp_path)]) == 0  # the listing still shows both
+    assert "2 runs under" in capsys.readouterr().out
+    assert main(["report", str(tmp_path), "--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err
+    assert f"{bad / 'metrics.json'}: 'lmap' is \"50,1\", not a number; 'ap.10' is \"x\", not a number." in err
+    assert "Traceback" not in err and not (tmp_path / "r").exists()
+    assert main(["report", str(tmp_path), "seed=1", "--out", str(tmp_path / "r")]) == 0  # filtered out

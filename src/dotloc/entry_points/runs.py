@@ -20,14 +20,15 @@ import sys
 from pathlib import Path
 
 from rich.console import Console
-from rich.table import Table
 
 from dotloc.errors import ConfigError, DotlocError
 from dotloc.reporting.runs import (
-    COLUMNS,
+    NoRunsError,
+    default_report_dir,
     filter_runs,
     find_runs,
-    runs_rows,
+    no_runs_message,
+    runs_table,
     sort_runs,
     write_report,
 )
@@ -41,7 +42,8 @@ def parse(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--sort", default=None, help="column to sort by, e.g. test_lmap, best_val, started")
     parser.add_argument("--ascending", action="store_true", help="sort ascending")
     parser.add_argument("--limit", type=int, default=None, help="show at most this many runs")
-    parser.add_argument("--out", default=None, help="report directory (default: <DIR>/report or reports/latest)")
+    parser.add_argument("--out", default=None, help="report directory (default: <DIR>/report for a folder under --logs, else "
+                             "<logs>/reports/<DIR's name>)")
     parser.add_argument("--against", default=None,
                         help="report: the reference row, as config key=value pairs (e.g. 'loss=pdl pd=true'); "
                              "every other row gets its paired L-mAP difference with a bootstrap interval")
@@ -79,14 +81,22 @@ def main(argv: list[str] | None = None) -> int:
     if args and "=" not in args[0]:
         root = Path(args.pop(0))
     try:
-        found = find_runs(root, warn=lambda message: print(f"warning: {message}", file=sys.stderr))
+        try:
+            found = find_runs(root, warn=lambda message: print(f"warning: {message}", file=sys.stderr))
+        except NoRunsError:
+            if report or root != Path(ns.logs):
+                raise
+            found = []
+        if not found and not report and not args:
+            print(no_runs_message(root))
+            return 0
         runs = sort_runs(filter_runs(found, args), ns.sort, descending=not ns.ascending)
         if ns.limit:
             runs = runs[: ns.limit]
         console = Console()
         if report:
             runs = [r.at_stage(ns.stage) for r in runs]
-            out = Path(ns.out) if ns.out else (root / "report" if root != Path(ns.logs) else Path("reports/latest"))
+            out = Path(ns.out) if ns.out else default_report_dir(root, ns.logs)
             paths = write_report(runs, out, against=ns.against, n_boot=ns.n_boot, ignore=ns.ignore,
                                  budgets=parse_budgets(ns.budgets))
             console.print(paths["markdown"].read_text())
@@ -95,12 +105,7 @@ def main(argv: list[str] | None = None) -> int:
             for kind, path in paths.items():
                 console.print(f"{kind}: {path}")
             return 0
-        table = Table(title=f"{len(runs)} runs under {root}")
-        for column in COLUMNS:
-            table.add_column(column, overflow="fold")
-        for row in runs_rows(runs):
-            table.add_row(*row)
-        console.print(table)
+        console.print(runs_table(runs, root))
         return 0
     except DotlocError as err:
         print(f"error: {err}", file=sys.stderr)

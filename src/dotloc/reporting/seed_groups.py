@@ -5,6 +5,10 @@ that can change the result: everything except the seed and the bookkeeping in :d
 (paths, loggers, names, tags, worker counts, the progress bar). A group's label is the set of
 keys whose values differ between the groups, so a table says ``scheduler.name=warmup_cosine``
 rather than repeating the whole config.
+
+:func:`seed_rows` turns runs (:class:`~dotloc.reporting.run_records.Run`) into such groups with
+each metric's summary over seeds, and with ``against`` a paired bootstrap difference of each
+row's L-mAP to a reference row (:func:`paired_seeds` pairs the seeds the two rows share).
 """
 
 from __future__ import annotations
@@ -18,6 +22,10 @@ import numpy as np
 from scipy import stats
 
 from dotloc.errors import ConfigError
+from dotloc.evaluation.bootstrap import lmap_interval, paired_difference
+from dotloc.evaluation.scores import reported_keys
+from dotloc.reporting.run_records import TEST_LMAP, Run
+from dotloc.reporting.stability import CURVE_KEYS
 
 #: Config keys (dotted; a trailing "." means the whole subtree) that never split a group.
 IGNORED: tuple[str, ...] = (
@@ -172,3 +180,113 @@ def summarise(values: Sequence[float], level: float = 0.95) -> SeedSummary:
     std = float(x.std(ddof=1))
     half = float(stats.t.ppf(0.5 + level / 2, df=n - 1)) * std / math.sqrt(n)
     return SeedSummary(mean, std, mean - half, mean + half, n)
+
+
+@dataclass
+class SeedRow:
+    """One configuration (minus seed): its runs and each metric's summary over seeds."""
+
+    label: str
+    runs: list[Run]
+    stats: dict[str, SeedSummary]
+    vs: dict[str, float] | None = None  # the paired L-mAP difference against the reference row
+
+    def head(self) -> list[Any]:
+        """Encoder, loss, PD, data, the row's config label and its number of seeds."""
+        r = self.runs[0]
+        return [r.get("encoder"), str(r.get("loss")).upper(), "yes" if r.get("pd") else "no",
+                r.get("data"), self.label, len(self.runs)]
+
+
+def _cluster(labels: list[str]) -> list[str]:
+    # the columns before Config already say encoder, loss, PD and data
+    shown = ("encoder.", "loss.name", "pd", "model.stem", "data.dataset")
+    out = []
+    for label in labels:
+        parts = [p for p in label.split() if not p.lstrip("~").startswith(shown)]
+        out.append(" ".join(parts) if parts else "-")
+    return out
+
+
+def seed_rows(
+    runs: Sequence[Run], metrics: Sequence[str] | None = None, against: str | None = None,
+    level: float = 0.95, n_boot: int = 1000, ignore: Sequence[str] = (),
+) -> list[SeedRow]:
+    """Runs grouped by configuration minus seed (:func:`group_runs`), each metric's mean, std
+    and t interval over seeds; with one seed, L-mAP's interval is a bootstrap over the run's
+    recorded test images (``test_frames.npz``) instead.
+
+    ``against`` (``'loss=pdl pd=true'``) names the reference row: every other row gets the
+    paired bootstrap difference of its L-mAP to it, over test images pooled across seeds
+    (:func:`dotloc.evaluation.bootstrap.paired_difference`); both rows need recorded frames.
+    ``ignore``: config keys that must not split rows (:func:`group_runs`).
+    """
+    metrics = tuple(reported_keys() if metrics is None else metrics) + CURVE_KEYS
+    groups = group_runs([r.config or dict(r.record) for r in runs], ignore)
+    labels = _cluster([g.label for g in groups])
+    rows = []
+    for g, label in zip(groups, labels, strict=True):
+        members = [runs[i] for i in g.members]
+        stats = {}
+        for m in metrics:
+            values = [r.get(m) for r in members]
+            stats[m] = summarise([float(v) for v in values if v is not None], level)
+        lmap_key = next((m for m in metrics if m in ("lmap", TEST_LMAP)), None)
+        if lmap_key and len(members) == 1 and (frames := members[0].frames()) is not None:
+            ci = lmap_interval(frames, n_boot=n_boot, level=level, mode=_mode(members[0]))
+            s = stats[lmap_key]
+            stats[lmap_key] = SeedSummary(s.mean, s.std, ci.low, ci.high, s.n)
+        rows.append(SeedRow(label, members, stats))
+    if against:
+        _compare(rows, groups, against, level, n_boot)
+    return rows
+
+
+def _mode(run: Run) -> str:
+    return str(((run.config.get("evaluation") or {}).get("mode")) or "toolkit")
+
+
+def _compare(rows: list[SeedRow], groups: Sequence[Group], against: str, level: float, n_boot: int) -> None:
+    chosen = [row for row, g in zip(rows, groups, strict=True) if matches(g.config, against)]
+    if len(chosen) != 1:
+        found = "no row" if not chosen else f"{len(chosen)} rows ({'; '.join(r.label for r in chosen)})"
+        raise ConfigError(
+            f"--against {against!r} matches {found}; give key=value pairs of the config "
+            f"(as in config.yaml, e.g. 'loss=pdl pd=true') that pick exactly one row."
+        )
+    ref = chosen[0]
+    if any(r.frames() is None for r in ref.runs):
+        raise ConfigError(f"--against: the reference row {ref.label!r} has runs without test_frames.npz; "
+                          "rerun their tests (or eval.py) to record them.")
+    for row in rows:
+        if row is ref:
+            continue
+        mine, theirs = paired_seeds(row.runs, ref.runs)
+        frames = [r.frames() for r in mine]
+        if any(f is None for f in frames):
+            row.vs = {"d_lmap": math.nan, "d_lmap_ci_low": math.nan, "d_lmap_ci_high": math.nan}
+            continue
+        d = paired_difference(frames, [r.frames() for r in theirs], level=level, n_boot=n_boot,
+                              mode=_mode(row.runs[0]))
+        row.vs = {"d_lmap": d.estimate, "d_lmap_ci_low": d.low, "d_lmap_ci_high": d.high,
+                  "significant": bool(d.low > 0 or d.high < 0)}
+        if len(mine) < len(row.runs) or len(theirs) < len(ref.runs):  # paired on the shared seeds only
+            row.vs["seeds"] = ", ".join(str(_seed(r)) for r in mine)
+    ref.vs = {"d_lmap": 0.0, "d_lmap_ci_low": 0.0, "d_lmap_ci_high": 0.0, "reference": True}
+
+
+def _seed(run: Run) -> Any:
+    return run.config.get("seed", run.record.get("seed"))
+
+
+def paired_seeds(runs: Sequence[Run], reference: Sequence[Run]) -> tuple[list[Run], list[Run]]:
+    """The runs of a row and of the reference row that share a seed, in seed order, so that a
+    paired difference compares like with like (with unequal seed sets, averaging each side
+    would count the seeds' own spread as a difference). Without a shared seed: all runs of
+    both."""
+    ref = {_seed(r): r for r in reference if _seed(r) is not None}
+    mine = {_seed(r): r for r in runs if _seed(r) is not None}
+    common = sorted(set(ref) & set(mine), key=str)
+    if not common or len(mine) < len(runs) or len(ref) < len(reference):
+        return list(runs), list(reference)
+    return [mine[s] for s in common], [ref[s] for s in common]

@@ -22,6 +22,8 @@ from dotloc.errors import DataError
 
 LAST_EPOCHS = 10
 FRACTION = 0.9
+#: The per-run curve columns of the run browser's report (keys of :func:`curve_stats`).
+CURVE_KEYS = ("val_std_last10", "epochs_to_90")
 
 
 def read_epochs(path: str | Path) -> list[dict[str, Any]]:
