@@ -221,7 +221,11 @@ TRAINER: dict[str, Spec] = {
 DATA: dict[str, Spec] = {
     "data.batch_size": integer(1, "8"),
     "data.eval_batch_size": optional(integer(1, "4")),
-    "data.num_workers": integer(0, "4"),
+    "data.num_workers": integer(0, "4") | text("auto", "auto", "auto"),
+    "data.pin_memory": optional(boolean()),
+    "data.prefetch_factor": integer(1, "2"),
+    "model.channels_last": boolean(),
+    "model.compile": boolean(),
     "data.train_every_nth": integer(1, "4"),
     "data.max_samples": optional(
         integer(1, "100") | mapping_of(integer(1), "{train: 100, val: 20}")
@@ -413,3 +417,54 @@ def check_command_line() -> None:
         return
     values, shown = parse_overrides(hydra_cfg.overrides.task)
     check_options(values, str(hydra_cfg.job.config_name), shown)
+
+
+# ---- options that must agree with each other, or with the machine ----------------------
+
+
+def check_train_options(cfg: DictConfig, epochs_done: int | None = None) -> None:
+    """Refuse training options that contradict each other or the machine, before training:
+
+    - ``trainer.limit_val_batches=0`` (no validation) while early stopping or the best
+      checkpoint monitors a validation metric (``monitor.metric``), which would never exist;
+    - ``trainer.accelerator=gpu`` / ``cuda`` on a machine without a CUDA GPU;
+    - a resumed run (``epochs_done`` epochs in its checkpoint) whose ``trainer.max_epochs``
+      is below that: it could train nothing.
+
+    Raises:
+        ConfigError: naming the options and what to set instead.
+    """
+    trainer = cfg.get("trainer") or {}
+    limit = trainer.get("limit_val_batches")
+    callbacks = cfg.get("callbacks") or {}
+    watching = [
+        f"callbacks.{name}"
+        for name in ("early_stopping", "model_checkpoint")
+        if (callbacks.get(name) or {}).get("monitor")
+    ]
+    metric = OmegaConf.select(cfg, "monitor.metric", default="val/lmap")
+    if _is_number(limit) and limit == 0 and watching:
+        raise ConfigError(
+            f"trainer.limit_val_batches={limit} runs no validation, but {' and '.join(watching)} "
+            f"monitor {metric}, which would then never be logged. Validate on some batches "
+            f"(trainer.limit_val_batches=0.25 or =5), or switch them off: "
+            f"callbacks.early_stopping=null callbacks.model_checkpoint.monitor=null."
+        )
+    accelerator = str(trainer.get("accelerator") or "auto").lower()
+    if accelerator in ("gpu", "cuda"):
+        import torch  # torch is slow to import: only for a GPU request
+
+        if not torch.cuda.is_available():
+            raise ConfigError(
+                f"trainer.accelerator={accelerator}: this machine has no CUDA GPU that PyTorch "
+                f"can use (torch {torch.__version__}, CUDA build: {torch.version.cuda or 'none'}). "
+                f"Train on the CPU with trainer.accelerator=cpu, or let Lightning choose with "
+                f"trainer.accelerator=auto."
+            )
+    max_epochs = trainer.get("max_epochs")
+    if epochs_done is not None and _is_int(max_epochs) and 0 <= max_epochs < epochs_done:
+        raise ConfigError(
+            f"trainer.max_epochs={max_epochs}: the run being resumed has trained {epochs_done} "
+            f"epochs already, so it would train nothing. Give trainer.max_epochs >= "
+            f"{epochs_done + 1} to train on (e.g. trainer.max_epochs={epochs_done + 10})."
+        )

@@ -38,7 +38,7 @@ def test_cli_generates_a_current_set(tmp_path, capsys):
 
 
 def test_cli_reports_a_bad_option_and_fails(tmp_path, capsys):
-    assert make_synthetic.main(["--root", str(tmp_path / "set"), "--preset", "huge"]) == 1
+    assert make_synthetic.main(["--root", str(tmp_path / "set"), "--preset", "huge"]) == 2
     assert "'preset'" in capsys.readouterr().err
 
 

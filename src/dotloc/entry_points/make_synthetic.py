@@ -128,9 +128,17 @@ def main(argv: list[str] | None = None) -> int:
             )
             paths = write_video(video, args.video)
             print("wrote " + ", ".join(str(p) for p in paths))
-    except DotlocError as err:
+    except DotlocError as err:  # bad input: status 2, as every dotloc program
         print(f"make_synthetic.py: {err}", file=sys.stderr)
-        return 1
+        return 2
+    except OSError as err:  # the user's path: unwritable, full, a file where a folder goes
+        where = err.filename or args.root or args.preview or args.video
+        print(
+            f"make_synthetic.py: cannot write {where}: {err.strerror or err}. Give a folder you "
+            f"can write to, on a disk with free space.",
+            file=sys.stderr,
+        )
+        return 2
     return 0
 
 

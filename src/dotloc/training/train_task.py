@@ -26,7 +26,7 @@ from dotloc.diskspace import naming_disk_full
 from dotloc.errors import ConfigError, DataError, RunDirError
 from dotloc.evaluation.metrics_file import METRICS_FILE
 from dotloc.models.reduction import mask_size_for
-from dotloc.option_types import check_config
+from dotloc.option_types import check_config, check_train_options
 from dotloc.reporting.seed_groups import group_runs
 from dotloc.training.config import model_arguments, resolve_train_config
 from dotloc.training.csv_log import keep_csv_history
@@ -256,6 +256,7 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     if cfg.get("resume"):
         cfg, ckpt_path = load_resume_config(cfg)
     check_config(cfg, "train")
+    check_train_options(cfg, epochs_in(ckpt_path))
     cfg = resolve_train_config(cfg)
     run_dir = Path(cfg.paths.output_dir)
     if cfg.get("skip_finished") and ckpt_path is None and (done := finished_run(cfg, run_dir)) is not None:
@@ -266,6 +267,17 @@ def train(cfg: DictConfig) -> dict[str, Any]:
             check_new_run_dir(run_dir)
         with naming_disk_full(run_dir, hint=DISK_FULL_HINT):
             return _fit_and_test(cfg, run_dir, ckpt_path, first)
+
+
+def epochs_in(ckpt_path: Path | None) -> int | None:
+    """The epochs a Lightning checkpoint has trained (its ``epoch`` + 1), None when unknown."""
+    if ckpt_path is None:
+        return None
+    try:
+        epoch = torch.load(ckpt_path, map_location="cpu", weights_only=True, mmap=True).get("epoch")
+    except Exception:  # noqa: BLE001 - an unreadable checkpoint is Lightning's to report
+        return None
+    return int(epoch) + 1 if isinstance(epoch, int) else None
 
 
 def finished_run(cfg: DictConfig, run_dir: Path) -> dict[str, Any] | None:
