@@ -17,4 +17,7 @@ def main(cfg: DictConfig) -> float | None:
         return train(cfg)
 
     metrics = run_task(task)
+    from dotloc.training.console import print_summary  # loaded with training (Lightning)
+
+    print_summary(cfg, metrics or {})
     return metrics.get("lmap") if metrics else None
