@@ -6,6 +6,7 @@ model_checkpoint:
   mode: ${monitor.mode}
   save_top_k: 1
   save_last: true
+  save_weights_only: true   # best-*.ckpt: weights + hyper-parameters; last.ckpt: all (resume=)
   auto_insert_metric_name: false
 early_stopping:
   _target_: lightning.pytorch.callbacks.EarlyStopping
@@ -24,3 +25,7 @@ prediction_samples:
 lap_plot:
   _target_: dotloc.training.media.LapPlot
   run_dir: ${paths.output_dir}
+epoch_lines:
+  _target_: dotloc.training.console.EpochLines   # one line per epoch when stdout is no terminal
+  enabled: auto      # auto | true | false
+  monitor: ${monitor.metric}
