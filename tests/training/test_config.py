@@ -6,7 +6,12 @@ import pytest
 from omegaconf import OmegaConf
 
 from dotloc.errors import ConfigError
-from dotloc.training.config import resolve_factor, resolve_precision, resolve_train_config
+from dotloc.training.config import (
+    model_arguments,
+    resolve_factor,
+    resolve_precision,
+    resolve_train_config,
+)
 
 from .conftest import compose_train
 
@@ -87,3 +92,68 @@ def test_the_loss_adds_what_it_needs_of_the_network(tmp_path) -> None:
     assert resolve_train_config(compose_train([], tmp_path)).model.offset_head is False
     cfg = resolve_train_config(compose_train(["loss.offset_weight=1.0"], tmp_path))
     assert cfg.model.offset_head is True
+
+
+# --- the model node instantiates the network ------------------------------------------------
+
+SMALL = ["encoder=resnet18", "encoder.weights=null", "model.decoder_channels=[32,16,16,8,8]"]
+
+
+def test_instantiating_the_model_node_gives_the_trained_network(tmp_path) -> None:
+    from types import SimpleNamespace
+
+    from hydra.utils import instantiate
+
+    from dotloc.models import DotNet
+    from dotloc.training.train_task import build_module
+
+    cfg = resolve_train_config(compose_train([*SMALL, "pd=false", "loss=mse"], tmp_path))
+    network = instantiate(cfg.model, _convert_="all")
+    assert isinstance(network, DotNet)
+    assert network.config["encoder"] == "resnet18" and network.config["stem"] == "interpolate"
+    assert network.config["readout"] == "mse"  # from the loss
+    stats = SimpleNamespace(mean=[0.4, 0.4, 0.4], std=[0.2, 0.2, 0.2])
+    assert build_module(cfg, stats).network.config == network.config
+
+
+@pytest.mark.parametrize(
+    ("overrides", "encoder", "weights", "stem"),
+    [
+        ([], "mit_b2", "imagenet", "pd"),
+        (["encoder=mit_b0", "pd=false"], "mit_b0", "imagenet", "interpolate"),
+        (["encoder.name=tu-resnet10t", "encoder.weights=null"], "tu-resnet10t", None, "pd"),
+        (["experiment=quickstart"], "resnet18", None, "pd"),
+        (["ablation=mse"], "mit_b2", "imagenet", "interpolate"),
+    ],
+)
+def test_encoder_and_pd_choices_reach_the_model_node(
+    tmp_path, overrides, encoder, weights, stem
+) -> None:
+    args = model_arguments(resolve_train_config(compose_train(overrides, tmp_path)))
+    assert (args["encoder"], args["encoder_weights"], args["stem"]) == (encoder, weights, stem)
+    assert "_target_" not in args
+
+
+def test_a_model_node_saved_without_target_or_encoder_is_completed(tmp_path) -> None:
+    """A run saved before the model node carried them (its config.yaml, resumed) resolves."""
+    saved = OmegaConf.to_container(compose_train(["encoder=resnet50", "pd=false"], tmp_path))
+    for key in ("_target_", "encoder", "encoder_weights", "readout"):
+        del saved["model"][key]
+    cfg = resolve_train_config(OmegaConf.create(saved))
+    assert cfg.model._target_ == "dotloc.models.build_model"
+    args = model_arguments(cfg)
+    assert args["encoder"] == "resnet50" and args["encoder_weights"] == "imagenet"
+    assert args["stem"] == "interpolate" and args["readout"] == "sigmoid"
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (["model.encoder=resnet50"], "model.encoder is 'resnet50' but encoder.name is 'mit_b2'"),
+        (["model.encoder_weights=null"], "choose the encoder with encoder=<name>"),
+        (["model._target_=torch.nn.Identity"], "a training run builds the Dot network"),
+    ],
+)
+def test_a_model_node_apart_from_the_encoder_group_is_refused(tmp_path, overrides, message):
+    with pytest.raises(ConfigError, match=message):
+        resolve_train_config(compose_train(overrides, tmp_path))
