@@ -34,9 +34,9 @@ from pathlib import Path
 
 import numpy as np
 
+from dotloc.tracking.camera_motion import CameraMotionEstimator
 from dotloc.tracking.eval_task import SUMMARY_KEYS
-from dotloc.video.camera_motion import CameraMotionEstimator
-from dotloc.video.tracking import Tracker
+from dotloc.tracking.tracker import Tracker
 
 BASE = {
     "name": "dotloc",
@@ -50,11 +50,19 @@ BASE = {
 FIXED = {**BASE, "assignment": "min_cost"}
 APPEARANCE = {**FIXED, "appearance": {"weight": 0.02}}
 EDGE = {**APPEARANCE, "edge_confidence": 0.8}
-MERGE = {"max_gap": 6, "radius_m": 0.5, "speed_mps": 0.7, "min_length": 1, "min_confidence": 0.0}
+# Metres are on the camera's ground (the flights' pxPerMetre, dotloc.video.camera): the values
+# chosen in the synthetic world's metres times 4/5 (dotloc.data.synthetic.camera.WORLD_SCALE).
+MERGE = {"max_gap": 6, "radius_m": 0.4, "speed_mps": 0.56, "min_length": 1, "min_confidence": 0.0}
 ECC = {**EDGE, "compensate": "ecc"}
 COHERENT = {**ECC, "fresh_motion": "coherent", "guess_confidence": 0.3}
 TIGHT = {**COHERENT, "max_distance": 15.0, "velocity_smoothing": 0.3}
-LONG = {**MERGE, "long_gap": 40, "long_radius_m": 1.0, "long_drift_mps": 0.05}
+LONG = {
+    **MERGE,
+    "long_gap": 40,
+    "long_radius_m": 0.8,
+    "long_drift_mps": 0.04,
+    "long_stand_mps": 0.2,
+}
 WEAK = {**LONG, "min_length": 3, "min_confidence": 0.4}
 # Each row adds one part to the one before (the anchors' table); the first two are the tracker
 # as it was before issue 17, without and with camera-motion compensation. The sixth row was
@@ -72,13 +80,13 @@ VARIANTS: list[tuple[str, dict, dict | None]] = [
     ("+ 15 px gate, velocity smoothing 0.3", dict(TIGHT), dict(MERGE)),
     ("+ long-gap re-identification (tracker=dotloc_plus)", dict(TIGHT), dict(LONG)),
     (
-        "  dotloc_plus + cascade: tracks seen once search 2 m",
-        {**TIGHT, "cascade": True, "new_gate_m": 2.0},
+        "  dotloc_plus + cascade: tracks seen once search 1.6 m",
+        {**TIGHT, "cascade": True, "new_gate_m": 1.6},
         dict(LONG),
     ),
     ("  dotloc_plus + deaths from confidence (weak tracks dropped)", dict(TIGHT), dict(WEAK)),
-    ("  dotloc_plus + first steps up to 2 m (step_m: 2.0)", {**TIGHT, "step_m": 2.0}, dict(LONG)),
-    ("  dotloc_plus + altitude-aware gate (gate_m: 0.5)", {**TIGHT, "gate_m": 0.5}, dict(LONG)),
+    ("  dotloc_plus + first steps up to 1.6 m (step_m: 1.6)", {**TIGHT, "step_m": 1.6}, dict(LONG)),
+    ("  dotloc_plus + altitude-aware gate (gate_m: 0.4)", {**TIGHT, "gate_m": 0.4}, dict(LONG)),
 ]
 
 
@@ -338,7 +346,7 @@ def camera_residuals(sequence, methods: tuple[str, ...]) -> dict[str, np.ndarray
     ``"rotation"``: that similarity's rotation per frame pair (degrees)."""
     import cv2
 
-    from dotloc.video.camera_motion import apply_affine
+    from dotloc.tracking.camera_motion import apply_affine
 
     frames = sequence.gt.by_frame()
     motions = {}

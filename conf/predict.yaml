@@ -1,11 +1,14 @@
-# python src/predict.py ckpt=PATH input=PATH [key=value ...]
+# python src/predict.py ckpt=PATH input=PATH [tracker=dotloc|dotloc_plus|norfair] [key=value ...]
 # input: an image, a folder of images (searched recursively), a glob ('frames/*.jpg', quoted)
 # or a video (.mp4 .mov .avi .mkv). Points are in original image pixels whatever the size.
+# On a video with video.counter=tracks, the tracker is conf/tracker/ (as src/track.py's):
+# its tracks go to tracks/<video>.txt, the same file src/track.py writes for that video.
 defaults:
   - inference: default  # ckpt, baseline, strategy, tiles, threshold ... (shared with eval)
   - _self_
   - paths: default
   - hydra: default
+  - tracker: dotloc     # video.counter=tracks: dotloc, dotloc_plus or norfair (conf/tracker/)
 
 task_name: predict
 
@@ -33,7 +36,7 @@ outputs:
   loc_txt: true         # loc/<stem>_loc.txt, the evaluation toolkit's prediction files
   overlays: true        # overlays/<stem>.jpg: red dots and the count (images only)
 
-# Video input (dotloc.video.VideoCounter)
+# Video input (dotloc.tracking.VideoCounter; the tracker: tracker=, conf/tracker/)
 video:
   counter: tracks       # tracks (unique tracks per direction), paper (the paper's rule) or none
   line_y: null          # threshold line's pixel row; null: the frame centre
@@ -42,12 +45,12 @@ video:
   fps: null             # null: the video file's frame rate (30 if it does not store one)
   write_video: true     # annotated.mp4: dots, line, tracks, running count, mini-map
   paper_radius: 20.0    # counter=paper: nearest-neighbour pairing radius in pixels
-  tracker:              # counter=tracks: dotloc.video.Tracker
-    max_distance: 20.0  # association gate in pixels
-    max_missed: 3       # frames a track may go undetected
-    min_hits: 2         # detections before a track is confirmed (and counted)
-    motion: constant_velocity   # or static
-    compensate: phase_correlation   # camera-motion compensation: phase_correlation, ecc, optical_flow or null
+  tracker:              # old names of tracker.<key> (null: the tracker group's value)
+    max_distance: null
+    max_missed: null
+    min_hits: null
+    motion: null
+    compensate: null
   # Ground mapping: needs a camera and either a telemetry file or a fixed pose altitude.
   camera:               # dotloc.video.camera_from_config: the first of calibration_file,
     preset: dji_mini_2  # fx/fy (+cx, cy, width, height), a field of view, or a preset

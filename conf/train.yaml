@@ -46,7 +46,7 @@ targets:
   radius: 1
   subpixel: false       # centre each Gaussian on the exact point (for refine=quadratic)
   sigma_mode: fixed     # fixed | altitude (head size at the frame's altitude) | density (kNN)
-  head_px_at_1m: 325.5  # altitude mode: head diameter in px times altitude in m (synthetic: 2170 px focal x 0.15 m)
+  head_px_at_1m: 325.5  # altitude mode: head diameter in px times altitude in m (synthetic: dotloc.data.synthetic.camera.HEAD_PX_AT_1M)
   altitude_scale: 0.37  # sigma = scale * head diameter / f
   knn: 3                # density mode: sigma = beta * mean distance to the k nearest heads / f
   density_beta: 0.3

@@ -1,4 +1,4 @@
-# dotloc's tracker (dotloc.video.Tracker defaults, as src/predict.py's video counter uses it):
+# dotloc's tracker (dotloc.tracking.Tracker defaults; src/predict.py on a video and src/track.py):
 # Hungarian matching on a 20 px gate with a cost for leaving a track unmatched (min_cost),
 # constant velocity, phase-correlation camera motion. `assignment: max_pairs` is the tracker
 # before issue 17 (it forces as many pairs as it can, which hands identities along a dense
@@ -21,6 +21,6 @@ edge_band_px: 8.0       #   confirmed at once: people in view for a single frame
 fresh_motion: zero      # tracks seen once: predicted where they were (zero) or one coherent step on (coherent)
 guess_confidence: 0.5   # with coherent: a guessed first step confirms at min_hits only if both detections reach this
 step_m: null            # with coherent: the longest first step in metres (needs the altitude); null: 3 gates
-appearance: null        # colour re-identification (dotloc.video.appearance); see tracker=dotloc_plus
+appearance: null        # colour re-identification (dotloc.tracking.appearance); see tracker=dotloc_plus
 stitch:                 # offline re-linking of broken tracks (dotloc.tracking.stitching)
   enabled: false

@@ -1,6 +1,6 @@
 # dotloc's tracker with the parts of issue 17 that paid on the synthetic flights
 # (docs/tracking.md, Results; each row there adds one part):
-# - colour re-identification: each person's head and clothes colours (dotloc.video.appearance,
+# - colour re-identification: each person's head and clothes colours (dotloc.tracking.appearance,
 #   sized from the altitude) weigh in the association, so neighbours who pass keep their ids;
 # - births at the frame edge from confidence: a confident detection near the edge (within
 #   edge_band_px plus the camera's motion) is a person at once, as people in view for a single
@@ -13,6 +13,8 @@
 # - a 15 px gate and slower velocity updates (0.3), which the two above made affordable;
 # - long-gap re-identification: stitching links people the drone comes back over, where the
 #   link is unambiguous.
+# Metres are on the camera's ground (dotloc.video.camera's DJI Mini 2, the flights' pxPerMetre):
+# the values chosen in the synthetic world's metres times 4/5, the same pixels on the flights.
 # Switched off because they did not pay there: the cascade for tracks seen once, births from
 # confidence everywhere, and dropping weak tracks.
 name: dotloc
@@ -27,7 +29,7 @@ guess_confidence: 0.3   # a guessed first step confirms with two detections this
 step_m: null            # the longest first step in metres; null: 3 gates (45 px), which beat 1.5-2.5 m on flights_a
 assignment: min_cost
 gate_m: null            # metres instead of max_distance for every track (needs the altitude)
-new_gate_m: null        # metres a track seen once searches (with cascade: true; 2.0 in the ablation's row)
+new_gate_m: null        # metres a track seen once searches (with cascade: true; 1.6 in the ablation's row)
 cascade: false
 gate_growth: 0.0        # the gate widens by this fraction per missed frame
 birth_confidence: null  # e.g. 0.5: only confident detections start tracks
@@ -38,15 +40,15 @@ appearance:
   max_distance: null    # pairs whose colours differ more are never matched
   unmatched_distance: 20.0
   momentum: 0.7         # a track's colours: moving average over its detections
-  head_m: 0.2           # head disc diameter (m)
-  body_m: 0.35          # clothes ring outer radius (m)
+  head_m: 0.16          # head disc diameter (m on the ground; 0.2 m of the synthetic world)
+  body_m: 0.28          # clothes ring outer radius (m; 0.35 m of the synthetic world)
   head_px: 2.5          # radii in pixels when the altitude is unknown
   body_px: 6.0
 stitch:
   enabled: true
   max_gap: 6            # frames a person may be lost and still be re-linked
-  radius_m: 0.5
-  speed_mps: 0.7
+  radius_m: 0.4         # metres on the ground (DJI Mini 2 camera; 0.5 m of the synthetic world)
+  speed_mps: 0.56       # (0.7 m/s of the synthetic world)
   radius_px: 12.0       # without an altitude
   speed_px: 15.0
   frame_interval_s: 1.0
@@ -54,8 +56,8 @@ stitch:
   min_length: 1         # tracks with fewer detections are dropped (3 in the ablation's last row)
   min_confidence: 0.0   # and tracks of lower mean confidence (0.4 there)
   long_gap: 40          # frames: re-identify people the drone comes back over (needs the altitude)
-  long_radius_m: 1.0    # around the first track's line extrapolated to the second's start,
-  long_drift_mps: 0.05  #   growing by this per second of gap
+  long_radius_m: 0.8    # around the first track's line extrapolated to the second's start,
+  long_drift_mps: 0.04  #   growing by this per second of gap
   long_min_rows: 3      # both tracks need this many rows (a line to extrapolate)
   long_ratio: 0.5       # and each must be the other's best candidate by this ratio
-  long_stand_mps: 0.25  # slower tracks are people standing: placed at their mean, not extrapolated
+  long_stand_mps: 0.2   # slower tracks are people standing: placed at their mean, not extrapolated

@@ -11,14 +11,15 @@ import cv2
 import numpy as np
 import pytest
 
-from dotloc.errors import DataError
+from dotloc.errors import ConfigError, DataError
 from dotloc.inference.predict_files import predict_video
 from dotloc.inference.predict_task import COUNTER_NUMBERS, run_predict, video_options
+from dotloc.tracking.tracker import Tracker
+from dotloc.tracking.video_counter import VideoCounter
 from dotloc.video.camera import PinholeCamera
 from dotloc.video.geo import enu_to_latlon
 from dotloc.video.outputs import read_points_csv
-from dotloc.video.tracking import Tracker
-from dotloc.video.video_counter import VideoCounter
+from tests.conftest import run_script
 
 from .configs import predict_config
 from .helpers import OracleDetector, truth_counts
@@ -236,3 +237,45 @@ def test_the_video_defaults_are_video_counters_and_the_config_shows_them() -> No
         assert name not in inspect.signature(predict_video).parameters
     built = video_options({"counter": "paper", "paper_radius": 12})["options"]
     assert built["paper_radius"] == 12.0 and "minimap_size" not in built
+
+
+def test_predict_on_a_video_tracks_with_the_tracker_group_as_track_does(
+    crossing_video, tiny_checkpoint, tmp_path
+) -> None:
+    """``src/predict.py ... tracker=dotloc_plus`` and ``src/track.py`` on the same video and
+    checkpoint run one detect-and-track loop: the same tracks file, row for row."""
+    _, mp4 = crossing_video
+    common = [f"ckpt={tiny_checkpoint}", f"input={mp4}", "tracker=dotloc_plus", "device=cpu"]
+    common += ["batch_size=1", f"paths.log_dir={tmp_path / 'logs'}"]  # one frame per call, as track
+    done = run_script(
+        "predict.py", [*common, "video.max_frames=12", f"out={tmp_path / 'p'}"], cwd=tmp_path
+    )
+    assert done.returncode == 0, done.stderr
+    done = run_script("track.py", [*common, "max_frames=12", f"out={tmp_path / 't'}"], cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    predicted = (tmp_path / "p" / "tracks" / "crossing.txt").read_text()
+    tracked = (tmp_path / "t" / "tracks" / "crossing.txt").read_text()
+    assert predicted == tracked and len(predicted.splitlines()) > 5
+    summary = json.loads((tmp_path / "p" / "summary.json").read_text())
+    assert summary["outputs"]["tracks_txt"].endswith("crossing.txt")
+    assert summary["n_people"] == json.loads((tmp_path / "t" / "summary.json").read_text())[
+        "n_people"
+    ]
+    for name in ("annotated.mp4", "positions.csv", "crossings.csv"):  # predict's own outputs
+        assert (tmp_path / "p" / name).is_file()
+
+
+def test_the_tracker_group_and_the_old_video_tracker_names(tmp_path) -> None:
+    built = video_options({"counter": "tracks"}, {"name": "dotloc", "max_distance": 12.0})
+    assert isinstance(built["options"]["tracker"], Tracker)
+    assert built["options"]["tracker"].max_distance == 12.0 and built["stitch"] is None
+    plus = predict_config("input=x", "tracker=dotloc_plus")
+    built = video_options(plus.video, plus.tracker)
+    assert built["stitch"] is not None and built["options"]["tracker"].fresh_motion == "coherent"
+    # the old inline names still work, and say what they are now
+    old = predict_config("input=x", "video.tracker.max_distance=25")
+    built = video_options(old.video, old.tracker)
+    assert built["options"]["tracker"].max_distance == 25.0
+    assert any("tracker.max_distance" in note for note in built["notes"])
+    with pytest.raises(ConfigError, match="tracker.gate_m=..."):
+        video_options({"counter": "tracks", "tracker": {"gate_m": 0.4}})

@@ -17,10 +17,11 @@ import numpy as np
 import pytest
 
 from dotloc.errors import ConfigError, DataError
-from dotloc.video import CameraPose, LineCounter, PaperLineCounter, PinholeCamera, VideoCounter
+from dotloc.tracking.tracker import Track
+from dotloc.tracking.video_counter import VideoCounter
+from dotloc.video import CameraPose, LineCounter, PaperLineCounter, PinholeCamera
 from dotloc.video.srt import parse_srt
 from dotloc.video.telemetry import read_telemetry
-from dotloc.video.tracking import Track
 
 VIDEO_PACKAGE = Path(__file__).resolve().parents[2] / "src" / "dotloc" / "video"
 

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from dotloc.errors import ConfigError
-from dotloc.video.appearance import AppearanceOptions, appearance_distance, describe
-from dotloc.video.tracking import Tracker, _assign
+from dotloc.tracking.appearance import AppearanceOptions, appearance_distance, describe
+from dotloc.tracking.assignment import assign_pairs
+from dotloc.tracking.tracker import Tracker
 
 
 def test_min_cost_assignment_does_not_chain():
@@ -15,7 +16,7 @@ def test_min_cost_assignment_does_not_chain():
     rows = np.array([0, 1])
     cols = np.array([1, 1])
     cost = np.array([15.0, 2.0])
-    r, c = _assign(rows, cols, cost, 2, 2, unmatched=np.array([20.0, 20.0]))
+    r, c = assign_pairs(rows, cols, cost, 2, 2, unmatched=np.array([20.0, 20.0]))
     assert r.tolist() == [1] and c.tolist() == [1]
     # a chain: track k (1..4) has its own detection k 2 px away and detection k + 1 14 px away;
     # track 0's person walked off, and the walker's new detection 5 is in reach of track 4 only.
@@ -25,9 +26,9 @@ def test_min_cost_assignment_does_not_chain():
     rows = np.array([0] + [k for k in range(1, n) for _ in (0, 1)])
     cols = np.array([1] + [c for k in range(1, n) for c in (k, k + 1)])
     cost = np.array([14.0] + [d for k in range(1, n) for d in (2.0, 14.0)])
-    r, c = _assign(rows, cols, cost, n, n + 1)
+    r, c = assign_pairs(rows, cols, cost, n, n + 1)
     assert dict(zip(r.tolist(), c.tolist(), strict=True)) == {k: k + 1 for k in range(n)}
-    r, c = _assign(rows, cols, cost, n, n + 1, unmatched=np.full(n, 20.0))
+    r, c = assign_pairs(rows, cols, cost, n, n + 1, unmatched=np.full(n, 20.0))
     assert dict(zip(r.tolist(), c.tolist(), strict=True)) == {k: k for k in range(1, n)}
 
 

@@ -12,8 +12,8 @@ from omegaconf import OmegaConf
 
 from dotloc.data.synthetic.flights import flight_config, write_flights
 from dotloc.errors import ConfigError
+from dotloc.track.track_task import run_track
 from dotloc.tracking.mot import read_gt_root, read_tracker_root
-from dotloc.tracking.track_task import run_track
 
 from .conftest import REPO
 

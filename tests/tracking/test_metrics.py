@@ -210,6 +210,7 @@ def test_eval_tracks_script(tmp_path):
     metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
     assert metrics["hota"] == 1.0 and metrics["n_gt_ids"] == 2
     (tmp_path / "tracks" / "seq1.txt").unlink()
+    cmd.append("overwrite=true")  # the same out= again: the missing file is the error
     done = subprocess.run(cmd, capture_output=True, text=True, check=False, cwd=tmp_path)
     assert done.returncode == 2
     assert "error: " in done.stderr and "seq1.txt" in done.stderr

@@ -8,11 +8,12 @@ import pytest
 from scipy.optimize import linear_sum_assignment
 
 from dotloc.errors import ConfigError
+from dotloc.tracking.assignment import assign_pairs
 from dotloc.tracking.mot import TrackSet
 from dotloc.tracking.simulate import DetectionNoise, simulate_detections
 from dotloc.tracking.stitching import StitchOptions, flight_transforms, stitch_tracks, to_flight
+from dotloc.tracking.tracker import Tracker
 from dotloc.tracking.trackers import build_tracker
-from dotloc.video.tracking import Tracker, _assign
 
 
 def _walk(tracker, positions, px_per_m=None):
@@ -69,7 +70,7 @@ def test_sparse_assignment_equals_dense_hungarian():
         a, b = rng.random((30, 2)) * 100, rng.random((25, 2)) * 100
         d = np.hypot(*(a[:, None] - b[None]).transpose(2, 0, 1))
         r, c = np.nonzero(d <= 15)
-        rows, cols = _assign(r, c, d[r, c], 30, 25)
+        rows, cols = assign_pairs(r, c, d[r, c], 30, 25)
         dense = np.where(d <= 15, d, 1e9)
         dr, dc = linear_sum_assignment(dense)
         keep = dense[dr, dc] < 1e9

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from dotloc.errors import ConfigError
-from dotloc.video.coherent_motion import coherent_steps
-from dotloc.video.tracking import Tracker
+from dotloc.tracking.coherent_motion import coherent_steps
+from dotloc.tracking.tracker import Tracker
 
 
 def test_a_group_shares_its_step_and_a_standing_person_takes_none():

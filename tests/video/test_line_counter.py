@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from dotloc.errors import ConfigError
+from dotloc.tracking.tracker import Track
 from dotloc.video.line_counter import LineCounter, PaperLineCounter
-from dotloc.video.tracking import Track
 
 
 def _track(tid: int, y: float, confirmed: bool = True, missed: int = 0, x: float = 10.0) -> Track:

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from dotloc.errors import ConfigError, DataError
+from dotloc.tracking.tracker import Track
 from dotloc.video.outputs import (
     COLUMNS,
     MappedPoint,
@@ -19,7 +20,6 @@ from dotloc.video.outputs import (
     write_points_geojson,
 )
 from dotloc.video.rendering import annotate_frame, density_grid, draw_minimap, save_density_heatmap
-from dotloc.video.tracking import Track
 
 POINTS = [
     MappedPoint(0, 3, 10.5, 20.25, 1.5, -2.0, 50.06, 19.94, 0.9, 0.0, "down"),

@@ -10,15 +10,15 @@ import numpy as np
 import pytest
 
 from dotloc.errors import ConfigError
-from dotloc.video.camera_motion import (
+from dotloc.tracking.camera_motion import (
     CameraMotionEstimator,
     apply_affine,
     ecc,
     optical_flow,
     phase_correlation,
 )
+from dotloc.tracking.tracker import Tracker
 from dotloc.video.line_counter import LineCounter
-from dotloc.video.tracking import Tracker
 
 from .scenes import linear_positions, make_scene, texture, truth_counts
 
@@ -237,7 +237,7 @@ def test_bad_arguments_raise_config_errors() -> None:
 
 def test_rotating_camera_turns_positions_and_velocities() -> None:
     """A yawing drone rotates the image: a track's state must rotate with it."""
-    from dotloc.video.camera_motion import Motion
+    from dotloc.tracking.camera_motion import Motion
 
     rotation = cv2.getRotationMatrix2D((100.0, 100.0), -90.0, 1.0)  # image turns 90 deg clockwise
     motions = iter([np.eye(2, 3), np.eye(2, 3), rotation])

@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 
 from dotloc.errors import ConfigError
+from dotloc.tracking.tracker import Tracker
+from dotloc.tracking.video_counter import VideoCounter
 from dotloc.video.camera import PinholeCamera
 from dotloc.video.geo import enu_to_latlon, latlon_to_enu
 from dotloc.video.ground_mapping import CameraPose
 from dotloc.video.outputs import read_points_csv
 from dotloc.video.telemetry import read_telemetry
-from dotloc.video.tracking import Tracker
-from dotloc.video.video_counter import VideoCounter
 
 from .scenes import linear_positions, make_scene, truth_counts
 

@@ -15,7 +15,7 @@ def main(cfg: DictConfig) -> None:
     """Track; prints a one-line JSON brief and the output folder."""
 
     def task() -> dict:
-        from dotloc.tracking.track_task import run_track  # after the option check: torch
+        from dotloc.track.track_task import run_track  # after the option check: torch
 
         return run_track(cfg)
 

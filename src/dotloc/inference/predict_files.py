@@ -9,7 +9,7 @@
   ``points.json``, ``counts.csv``, ``loc/<stem>_loc.txt``, ``overlays/<stem>.jpg``).
 * :func:`predict_video`: frames are streamed from the file (never all in memory), batched
   through the detector and fed with their detections to
-  :class:`~dotloc.video.video_counter.VideoCounter`, which counts line crossings (``tracks``:
+  :class:`~dotloc.tracking.video_counter.VideoCounter`, which counts line crossings (``tracks``:
   unique tracks per direction; ``paper``: the paper's tracking-free rule), maps people to the
   ground when a camera pose is known, and writes ``annotated.mp4``, ``positions.csv`` /
   ``.geojson``, ``crossings.csv`` / ``.geojson`` and ``density.png``. With ``counter="none"``
@@ -43,7 +43,7 @@ from dotloc.inference.prefetch import background, threaded_map
 from dotloc.inference.sources import InputSource, common_root, output_stems, resolve_input
 
 if TYPE_CHECKING:
-    from dotloc.video.video_counter import VideoResult
+    from dotloc.tracking.video_counter import VideoResult
 
 log = logging.getLogger("dotloc.predict")
 
@@ -73,7 +73,7 @@ class VideoPrediction:
 
     ``counts`` are the line crossings per direction (``None`` with ``counter="none"``),
     ``frame_counts`` the number of detections per processed frame (video frame number ->
-    count), ``result`` the :class:`~dotloc.video.video_counter.VideoResult` of the counter.
+    count), ``result`` the :class:`~dotloc.tracking.video_counter.VideoResult` of the counter.
     """
 
     counts: dict[str, int] | None
@@ -274,7 +274,7 @@ def predict_video(
     Args:
         detector: as for :func:`predict_images` (it gets RGB frames).
         path: the video file.
-        counter: ``"tracks"`` (a :class:`~dotloc.video.tracking.Tracker`, ``tracker``, and
+        counter: ``"tracks"`` (a :class:`~dotloc.tracking.tracker.Tracker`, ``tracker``, and
             unique tracks crossing the line per direction), ``"paper"`` (the paper's
             tracking-free nearest-neighbour rule within ``paper_radius`` pixels) or ``"none"``
             (detections only).
@@ -286,7 +286,7 @@ def predict_video(
         csv_points, json_points, loc_txt: the per-frame point files of ``counter="none"``.
         progress: a progress bar over frames on the terminal.
         counter_options: keyword arguments of
-            :class:`~dotloc.video.video_counter.VideoCounter`, its defaults where left out:
+            :class:`~dotloc.tracking.video_counter.VideoCounter`, its defaults where left out:
             ``tracker``, ``line_y`` (the line's pixel row; ``None``: the frame centre),
             ``paper_radius``, ``camera`` with ``telemetry`` (interpolated to each frame) or a
             fixed ``pose`` (to map people to the ground), ``target_height_m``,
@@ -342,7 +342,7 @@ def predict_video(
             result, counts, line = None, None, None
             notes.append("counter=none: people are detected, not counted or mapped")
         else:
-            from dotloc.video.video_counter import VideoCounter  # as above: videos only
+            from dotloc.tracking.video_counter import VideoCounter  # as above: videos only
 
             video_counter = VideoCounter(
                 counter=counter,

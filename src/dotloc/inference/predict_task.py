@@ -93,20 +93,51 @@ def prepare_output_dir(out: Path, overwrite: bool = False) -> Path:
     return out
 
 
-def video_options(video: Mapping[str, Any]) -> dict[str, Any]:
-    """``{"options": keyword arguments of predict_video, "notes": [...]}`` from ``video``.
+#: The old inline ``video.tracker`` keys, now options of the ``tracker`` group (conf/tracker/).
+OLD_TRACKER_KEYS = ("max_distance", "max_missed", "min_hits", "motion", "compensate")
 
-    ``video`` is the config's ``video`` node as a mapping. Builds the
-    :class:`~dotloc.video.tracking.Tracker`, and, when there is a pose source (a
-    ``telemetry`` file or ``pose.altitude_m``), the camera (``camera_from_config``), the
-    :class:`~dotloc.video.telemetry.Telemetry` or the fixed
+
+def tracker_options(
+    tracker: Mapping[str, Any] | None, video: Mapping[str, Any]
+) -> tuple[dict[str, Any], list[str]]:
+    """The ``tracker`` group's options (conf/tracker/, default ``dotloc``), with the values
+    given under their old names ``video.tracker.<key>``; and notes saying so.
+
+    Raises:
+        ConfigError: ``video.tracker`` holds a key that was never one of its options.
+    """
+    options = dict(tracker or {"name": "dotloc"})
+    old = {k: v for k, v in dict(video.get("tracker") or {}).items() if v is not None}
+    unknown = sorted(set(old) - set(OLD_TRACKER_KEYS))
+    if unknown:
+        raise ConfigError(
+            f"video.tracker.{unknown[0]} is not an option: the tracker is the tracker group now; "
+            f"give tracker=dotloc|dotloc_plus|norfair and tracker.{unknown[0]}=... "
+            "(conf/tracker/)."
+        )
+    options.update(old)
+    notes = [f"video.tracker.{k} is tracker.{k} now (conf/tracker/); used as given" for k in old]
+    return options, notes
+
+
+def video_options(
+    video: Mapping[str, Any], tracker: Mapping[str, Any] | None = None
+) -> dict[str, Any]:
+    """``{"options": keyword arguments of predict_video, "notes": [...], "stitch": ...}``.
+
+    ``video`` is the config's ``video`` node as a mapping, ``tracker`` its ``tracker`` node
+    (conf/tracker/; ``None``: ``tracker=dotloc``). Builds the tracker
+    (:func:`~dotloc.tracking.trackers.build_tracker`, as ``src/track.py`` does) and its
+    stitching (``"stitch"``, :class:`~dotloc.tracking.stitching.StitchOptions` or ``None``),
+    and, when there is a pose source (a ``telemetry`` file or ``pose.altitude_m``), the camera
+    (``camera_from_config``), the :class:`~dotloc.video.telemetry.Telemetry` or the fixed
     :class:`~dotloc.video.ground_mapping.CameraPose`.
     """
-    # dotloc.video (scipy) is only loaded for a video
+    # dotloc.video / dotloc.tracking (scipy, OpenCV) are only loaded for a video
+    from dotloc.tracking.trackers import build_tracker, stitch_options
     from dotloc.video.camera import camera_from_config
     from dotloc.video.ground_mapping import CameraPose
     from dotloc.video.telemetry import read_telemetry
-    from dotloc.video.tracking import Tracker
 
     video = dict(video)
     pose_cfg = dict(video.get("pose") or {})
@@ -138,20 +169,19 @@ def video_options(video: Mapping[str, Any]) -> dict[str, Any]:
     if telemetry is not None or pose is not None:
         camera = camera_from_config(video.get("camera") or {})
     counter = video.get("counter", "tracks")
-    tracker = None
+    tracker_built = stitch = None
     if counter == "tracks":
-        tracker_cfg = dict(video.get("tracker") or {})
-        try:
-            tracker = Tracker(**tracker_cfg)
-        except TypeError as err:
-            raise ConfigError(f"video.tracker: {err}; see conf/predict.yaml.") from None
+        tracker_cfg, renamed = tracker_options(tracker, video)
+        notes.extend(renamed)
+        tracker_built = build_tracker(tracker_cfg)
+        stitch = stitch_options(tracker_cfg)
     options = {
         "counter": counter,
         "line_y": video.get("line_y"),
         "every": video.get("every", 1),
         "max_frames": video.get("max_frames"),
         "write_video": bool(video.get("write_video", True)),
-        "tracker": tracker,
+        "tracker": tracker_built,
         "camera": camera,
         "telemetry": telemetry,
         "pose": pose,
@@ -160,7 +190,25 @@ def video_options(video: Mapping[str, Any]) -> dict[str, Any]:
     }
     # VideoCounter's own defaults where the config leaves a value out (or null)
     options.update({k: float(video[k]) for k in COUNTER_NUMBERS if video.get(k) is not None})
-    return {"options": options, "notes": notes}
+    return {"options": options, "notes": notes, "stitch": stitch}
+
+
+def _write_tracks(
+    result: Any, built: Mapping[str, Any], name: str, out: Path
+) -> dict[str, Any] | None:
+    """``tracks/<video stem>.txt``, the tracks file src/track.py writes for the same video
+    (stitched when ``tracker.stitch.enabled``); ``None`` without a tracker."""
+    from dotloc.tracking.mot import TrackSet, write_tracker_file  # videos only, as above
+
+    log = None if result.result is None else result.result.track_log
+    if log is None:
+        return None
+    tracker = built["options"]["tracker"]
+    rows = log.tracks(built["stitch"], getattr(tracker, "px_per_m", None))
+    tracks = TrackSet(name, max(log.n_frames, 1), rows)
+    path = write_tracker_file(out / "tracks" / f"{name}.txt", tracks)
+    n_raw = len(set(log.rows()[:, 1].tolist()))
+    return {"path": path, "n_track_ids": n_raw, "n_people": tracks.n_ids}
 
 
 def _paths(outputs: Mapping[str, Path]) -> dict[str, str]:
@@ -211,7 +259,9 @@ def run_predict(cfg: DictConfig | Mapping[str, Any], detector: Detector | None =
         detector, info = detector_from_config(cfg)
     else:
         info = {"kind": "custom", "detector": type(detector).__name__}
-    built = video_options(_plain(cfg.get("video")) or {}) if source.kind == "video" else {}
+    built = {}
+    if source.kind == "video":
+        built = video_options(_plain(cfg.get("video")) or {}, _plain(cfg.get("tracker")))
     prepare_output_dir(out, overwrite)  # only now, all options and the input checked
     outputs = dict(_plain(cfg.get("outputs")) or {})
     progress = bool(cfg.get("progress", True))
@@ -263,6 +313,7 @@ def run_predict(cfg: DictConfig | Mapping[str, Any], detector: Detector | None =
             **built["options"],
         )
         per_frame = list(result.frame_counts.values())
+        tracks = _write_tracks(result, built, source.files[0].stem, out)
         summary.update(
             {
                 "counter": built["options"]["counter"],
@@ -280,6 +331,9 @@ def run_predict(cfg: DictConfig | Mapping[str, Any], detector: Detector | None =
                 "outputs": _paths(result.outputs),
             }
         )
+        if tracks is not None:
+            summary["n_track_ids"], summary["n_people"] = tracks["n_track_ids"], tracks["n_people"]
+            summary["outputs"]["tracks_txt"] = str(tracks["path"])
         if result.counts is not None:
             log.info(
                 "%s: %d frame(s); crossings %s; files in %s",

@@ -29,8 +29,8 @@ from typing import Literal
 from dotloc.data.folder import find_images
 from dotloc.data.images import IMAGE_SUFFIXES
 from dotloc.errors import DataError
+from dotloc.video.video_io import VIDEO_SUFFIXES  # the one list, shared with src/track.py
 
-VIDEO_SUFFIXES = (".mp4", ".mov", ".avi", ".mkv")
 _GLOB_CHARS = set("*?[")
 #: The first line of a predict run's counts.csv: what marks a folder as one's outputs.
 COUNTS_HEADER = "image,count"

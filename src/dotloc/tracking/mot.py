@@ -65,6 +65,45 @@ class TrackSet:
         return [rows[cuts[t] : cuts[t + 1]] for t in range(self.length)]
 
 
+def read_seqinfo_fields(seq_dir: str | os.PathLike) -> dict[str, str]:
+    """The ``[Sequence]`` keys of ``<seq_dir>/seqinfo.ini``, lower-cased (``seqlength``, ``imdir``,
+    ``framerate``, ``altitude``, ``pxpermetre``, ...); empty when the file or the section does
+    not exist.
+
+    Raises:
+        DataError: the file exists but is not an INI file.
+    """
+    path = Path(seq_dir) / "seqinfo.ini"
+    if not path.is_file():
+        return {}
+    parser = configparser.ConfigParser()
+    try:
+        parser.read_string(path.read_text(encoding="utf-8", errors="replace"))
+    except configparser.Error as err:
+        raise DataError(
+            f"{path}: cannot read '[Sequence] seqLength' ({type(err).__name__}: {err})."
+        ) from None
+    return dict(parser["Sequence"]) if parser.has_section("Sequence") else {}
+
+
+def seqinfo_number(fields: dict[str, str], key: str, seq_dir: str | os.PathLike) -> float | None:
+    """``fields[key]`` of :func:`read_seqinfo_fields` as a number, ``None`` when missing.
+
+    Raises:
+        DataError: the value is not a finite number.
+    """
+    value = fields.get(key.lower())
+    if value is None or value.strip() == "":
+        return None
+    try:
+        number = float(value)
+    except ValueError:
+        number = float("nan")
+    if not np.isfinite(number):
+        raise DataError(f"{Path(seq_dir) / 'seqinfo.ini'}: {key}={value!r} is not a number.")
+    return number
+
+
 def read_seqinfo(seq_dir: str | os.PathLike) -> int:
     """The ``seqLength`` of ``<seq_dir>/seqinfo.ini``."""
     path = Path(seq_dir) / "seqinfo.ini"
@@ -73,14 +112,10 @@ def read_seqinfo(seq_dir: str | os.PathLike) -> int:
             f"{path}: missing. A MOTChallenge sequence folder needs seqinfo.ini with "
             "'[Sequence]' and 'seqLength = <frames>'."
         )
-    parser = configparser.ConfigParser()
-    try:
-        parser.read_string(path.read_text(encoding="utf-8", errors="replace"))
-        value = parser["Sequence"]["seqlength"]
-    except (configparser.Error, KeyError) as err:
-        raise DataError(
-            f"{path}: cannot read '[Sequence] seqLength' ({type(err).__name__}: {err})."
-        ) from None
+    fields = read_seqinfo_fields(seq_dir)
+    if "seqlength" not in fields:
+        raise DataError(f"{path}: cannot read '[Sequence] seqLength' (no such key or section).")
+    value = fields["seqlength"]
     try:
         length = int(value)
     except ValueError:

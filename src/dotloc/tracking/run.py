@@ -1,17 +1,21 @@
-"""Run a detector and a tracker over a sequence of frames; collect MOTChallenge track rows.
+"""Inputs of ``src/track.py`` as sequences of frames, and the detect-and-track loop.
 
 :func:`open_sequences` turns ``src/track.py``'s ``input`` into sequences of frames: a video
 file, a folder of frames (sorted by name), a MOTChallenge sequence folder (``img1/`` +
 ``seqinfo.ini``, e.g. a synthetic flight or an UP-COUNT-TRACK sequence) or a folder of such
-sequences. :func:`track_sequence` runs detection and tracking frame by frame and returns the
-track rows (every row of every track that was ever confirmed, its tentative first rows
-included) and the camera motions, optionally through a
-:class:`~dotloc.video.video_counter.VideoCounter` that writes the existing video outputs.
+sequences. Image and video files are told apart by the suffix lists every program shares
+(:data:`dotloc.data.images.IMAGE_SUFFIXES`, :data:`dotloc.video.video_io.VIDEO_SUFFIXES`), and
+``seqinfo.ini`` is read by :mod:`dotloc.tracking.mot`.
+
+:func:`track_sequence` runs detection and tracking frame by frame. With a
+:class:`~dotloc.tracking.video_counter.VideoCounter` (the per-frame loop of both
+``src/predict.py`` on a video and ``src/track.py``: track, count at the line, map, draw) its
+video outputs are written too. Either way the tracker's rows are collected by a
+:class:`~dotloc.tracking.track_log.TrackLog`.
 """
 
 from __future__ import annotations
 
-import configparser
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
@@ -21,13 +25,24 @@ from typing import Any
 import cv2
 import numpy as np
 
+from dotloc.data.images import IMAGE_SUFFIXES
 from dotloc.errors import DataError
-from dotloc.tracking.mot import TrackSet, read_gt_sequence
-from dotloc.video.camera_motion import IDENTITY
-from dotloc.video.video_io import iter_frames, video_fps
+from dotloc.tracking.camera_motion import IDENTITY
+from dotloc.tracking.mot import TrackSet, read_gt_sequence, read_seqinfo_fields, seqinfo_number
+from dotloc.tracking.track_log import TrackLog
+from dotloc.video.video_io import VIDEO_SUFFIXES, iter_frames, video_fps
 
-IMAGE_SUFFIXES = (".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff")
-VIDEO_SUFFIXES = (".mp4", ".mov", ".avi", ".mkv")
+__all__ = [
+    "IMAGE_SUFFIXES",
+    "VIDEO_SUFFIXES",
+    "Sequence",
+    "TrackRun",
+    "frames_sequence",
+    "mot_sequence",
+    "open_sequences",
+    "track_sequence",
+    "video_sequence",
+]
 
 
 @dataclass
@@ -55,42 +70,40 @@ def _images(folder: Path) -> list[Path]:
     return sorted(p for p in folder.iterdir() if p.suffix.lower() in IMAGE_SUFFIXES)
 
 
-def _float(section: configparser.SectionProxy, key: str) -> float | None:
-    value = section.get(key)
-    try:
-        return None if value is None else float(value)
-    except ValueError:
-        raise DataError(f"seqinfo.ini: {key}={value!r} is not a number.") from None
+def frames_sequence(files: list[Path], name: str) -> Sequence:
+    """A sequence of image files, in the given order."""
+    first = _read(files[0])
+    return Sequence(
+        name, lambda: (_read(f) for f in files), len(files), size=(first.shape[1], first.shape[0])
+    )
+
+
+def video_sequence(path: str | Path) -> Sequence:
+    """A video file as a sequence named after the file (its frame rate when it stores one)."""
+    path = Path(path)
+    fps = video_fps(path) or None
+    return Sequence(path.stem, lambda: (f for _, f in iter_frames(path)), None, fps)
 
 
 def mot_sequence(seq_dir: Path) -> Sequence:
     """A MOTChallenge sequence folder: frames from ``imDir`` (``img1``), seqinfo, optional GT."""
-    ini = configparser.ConfigParser()
-    info = seq_dir / "seqinfo.ini"
-    if info.is_file():
-        ini.read_string(info.read_text(encoding="utf-8", errors="replace"))
-    section = ini["Sequence"] if ini.has_section("Sequence") else None
-    im_dir = seq_dir / (section.get("imdir", "img1") if section else "img1")
+    info = read_seqinfo_fields(seq_dir)
+    im_dir = seq_dir / info.get("imdir", "img1")
     if not im_dir.is_dir():
         raise DataError(f"{im_dir}: no frames folder; a MOTChallenge sequence keeps them in img1/.")
     files = _images(im_dir)
     if not files:
         raise DataError(f"{im_dir}: no images found.")
-    gt = read_gt_sequence(seq_dir) if (seq_dir / "gt" / "gt.txt").is_file() and section else None
-    length = int(section.get("seqlength")) if section and section.get("seqlength") else len(files)
+    length = int(info["seqlength"]) if info.get("seqlength") else len(files)
     if length != len(files):
         raise DataError(f"{seq_dir}: seqLength {length} but {len(files)} frames in {im_dir.name}/.")
-    first = _read(files[0])
-    return Sequence(
-        seq_dir.name,
-        lambda: (_read(f) for f in files),
-        length,
-        _float(section, "framerate") if section else None,
-        _float(section, "altitude") if section else None,
-        _float(section, "pxpermetre") if section else None,
-        gt,
-        (first.shape[1], first.shape[0]),
-    )
+    seq = frames_sequence(files, seq_dir.name)
+    seq.fps = seqinfo_number(info, "frameRate", seq_dir)
+    seq.altitude_m = seqinfo_number(info, "altitude", seq_dir)
+    seq.px_per_m = seqinfo_number(info, "pxPerMetre", seq_dir)
+    if (seq_dir / "gt" / "gt.txt").is_file() and info:
+        seq.gt = read_gt_sequence(seq_dir)
+    return seq
 
 
 def open_sequences(path: str | Path) -> list[Sequence]:
@@ -99,8 +112,7 @@ def open_sequences(path: str | Path) -> list[Sequence]:
     if path.is_file():
         if path.suffix.lower() not in VIDEO_SUFFIXES:
             raise DataError(f"{path}: not a video ({', '.join(VIDEO_SUFFIXES)}) nor a folder.")
-        fps = video_fps(path) or None
-        return [Sequence(path.stem, lambda: (f for _, f in iter_frames(path)), None, fps)]
+        return [video_sequence(path)]
     if not path.is_dir():
         raise DataError(f"input {path} does not exist.")
     if (path / "img1").is_dir() or (path / "seqinfo.ini").is_file():
@@ -111,22 +123,11 @@ def open_sequences(path: str | Path) -> list[Sequence]:
     files = _images(path)
     if not files:
         raise DataError(
-            f"{path}: no frames: expected a video, a folder of images, a MOTChallenge sequence "
-            "(img1/ + seqinfo.ini) or a folder of sequences."
+            f"{path}: no frames: expected a video, a folder of images "
+            f"({', '.join(IMAGE_SUFFIXES)}), a MOTChallenge sequence (img1/ + seqinfo.ini) or a "
+            "folder of sequences."
         )
-    first = _read(files[0])
-    return [
-        Sequence(
-            path.name,
-            lambda: (_read(f) for f in files),
-            len(files),
-            None,
-            None,
-            None,
-            None,
-            (first.shape[1], first.shape[0]),
-        )
-    ]
+    return [frames_sequence(files, path.name)]
 
 
 @dataclass
@@ -139,6 +140,7 @@ class TrackRun:
     detect_s: float = 0.0
     track_s: float = 0.0
     size: tuple[int, int] | None = None
+    log: TrackLog | None = None
 
 
 def track_sequence(
@@ -152,23 +154,14 @@ def track_sequence(
 ) -> TrackRun:
     """Detect and track every frame; ``detect(bgr_frame, frame_number)`` gives (N, 3) points.
 
-    ``tracker``: dotloc's :class:`~dotloc.video.tracking.Tracker` or anything with its
+    ``tracker``: dotloc's :class:`~dotloc.tracking.tracker.Tracker` or anything with its
     interface (:mod:`dotloc.tracking.trackers`).
 
     With ``counter`` (a VideoCounter built on ``tracker``), its outputs (annotated video,
     positions / crossings CSV and GeoJSON) go into ``out_dir``.
     """
-    rows: list[np.ndarray] = []
-    confirmed: set[int] = set()
-    motions: list[np.ndarray] = []
     run = TrackRun(np.zeros((0, 5)))
-
-    def record(t: int) -> None:
-        live = [k for k in tracker.tracks if k.missed == 0]
-        confirmed.update(k.id for k in live if k.confirmed)
-        if live:
-            rows.append(np.array([(t, k.id, k.x, k.y, k.confidence) for k in live], float))
-        motions.append(np.asarray(tracker.last_motion, float).copy())
+    log = counter.track_log if counter is not None else TrackLog()
 
     def source() -> Iterator[tuple[np.ndarray, np.ndarray]]:
         for t, frame in enumerate(frames, start=1):
@@ -183,7 +176,6 @@ def track_sequence(
             yield frame, det
             if counter is not None:  # the VideoCounter tracked (and drew) between the two
                 run.track_s += time.perf_counter() - stamp
-            record(t)
 
     if counter is not None:
         counter.run(source(), out_dir, write_video=write_video)
@@ -191,9 +183,9 @@ def track_sequence(
         for frame, det in source():
             start = time.perf_counter()
             tracker.update(det, frame)
+            log.record(tracker)
             run.track_s += time.perf_counter() - start
-    all_rows = np.concatenate(rows) if rows else np.zeros((0, 5))
-    keep = np.isin(all_rows[:, 1], list(confirmed)) if len(all_rows) else np.zeros(0, bool)
-    run.rows = all_rows[keep]
-    run.motions = motions if motions else [IDENTITY.copy()]
+    run.log = log
+    run.rows = log.rows()
+    run.motions = log.motions if log.motions else [IDENTITY.copy()]
     return run

@@ -32,6 +32,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from dotloc.errors import ConfigError
+from dotloc.tracking.camera_motion import as_homogeneous
 
 
 @dataclass(frozen=True)
@@ -68,21 +69,17 @@ class StitchOptions:
             raise ConfigError(f"stitch: long_ratio must lie in (0, 1]; got {self.long_ratio}.")
 
 
-def _as3(m: np.ndarray) -> np.ndarray:
-    return np.vstack([np.asarray(m, float).reshape(2, 3), [0.0, 0.0, 1.0]])
-
-
 def flight_transforms(motions: list[np.ndarray]) -> np.ndarray:
     """(T, 2, 3) maps from frame ``t`` pixels to the first frame's, from frame-to-frame motions.
 
     ``motions[t]`` maps frame ``t - 1`` pixels to frame ``t`` (``motions[0]`` is ignored), as
-    :attr:`dotloc.video.tracking.Tracker.last_motion` gives after each update.
+    :attr:`dotloc.tracking.tracker.Tracker.last_motion` gives after each update.
     """
     out = np.zeros((len(motions), 2, 3))
     acc = np.eye(3)
     for t, m in enumerate(motions):
         if t > 0:
-            acc = acc @ np.linalg.inv(_as3(m))
+            acc = acc @ np.linalg.inv(as_homogeneous(m))
         out[t] = acc[:2]
     return out
 

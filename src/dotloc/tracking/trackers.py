@@ -1,14 +1,14 @@
 """Tracker choice (``conf/tracker/*.yaml``): dotloc's tracker, or norfair's for comparison.
 
-Both give the interface :class:`~dotloc.video.video_counter.VideoCounter` and
-:func:`~dotloc.tracking.run.track_frames` use: ``update(detections, frame_gray, px_per_m)``,
-``tracks`` (live :class:`~dotloc.video.tracking.Track` objects, tentative ones included),
+Both give the interface :class:`~dotloc.tracking.video_counter.VideoCounter` and
+:func:`~dotloc.tracking.run.track_sequence` use: ``update(detections, frame_gray, px_per_m)``,
+``tracks`` (live :class:`~dotloc.tracking.tracker.Track` objects, tentative ones included),
 ``last_motion`` (the frame-to-frame camera motion of the last update) and ``motion_failures``.
 
-* ``name: dotloc``: :class:`dotloc.video.tracking.Tracker` with the config's options.
+* ``name: dotloc``: :class:`dotloc.tracking.tracker.Tracker` with the config's options.
 * ``name: norfair``: `norfair <https://github.com/tryolabs/norfair>`_'s Kalman tracker on point
   detections (``mean_euclidean`` distance). Camera motion is compensated the same way for both
-  (dotloc's estimator): norfair tracks in the first frame's coordinates and its estimates are
+  (dotloc's estimator, :func:`~dotloc.tracking.camera_motion.frame_motion`): norfair tracks in the first frame's coordinates and its estimates are
   mapped back into each frame. norfair is optional (its releases pin ``rich<13`` or
   ``numpy<2``, against dotloc's own requirements): ``pip install norfair --no-deps filterpy``.
 """
@@ -21,11 +21,30 @@ from typing import Any
 import numpy as np
 
 from dotloc.errors import ConfigError
-from dotloc.tracking.stitching import _as3
-from dotloc.video.camera_motion import IDENTITY, CameraMotionEstimator, apply_affine
-from dotloc.video.tracking import Track, Tracker, as_detections
+from dotloc.tracking.camera_motion import (
+    IDENTITY,
+    CameraMotionEstimator,
+    apply_affine,
+    as_homogeneous,
+    frame_motion,
+)
+from dotloc.tracking.stitching import StitchOptions
+from dotloc.tracking.tracker import Track, Tracker
+from dotloc.video.detections import as_detections
 
 TRACKERS = ("dotloc", "norfair")
+
+
+def stitch_options(options: Mapping[str, Any]) -> StitchOptions | None:
+    """The ``stitch`` node of a ``tracker`` config as :class:`StitchOptions`; ``None`` when it
+    is off (``stitch.enabled: false`` or no node)."""
+    stitch = dict(options.get("stitch") or {})
+    if not bool(stitch.pop("enabled", False)):
+        return None
+    try:
+        return StitchOptions(**stitch)
+    except TypeError as err:
+        raise ConfigError(f"tracker.stitch: {err}; see conf/tracker/dotloc_plus.yaml.") from None
 
 
 def build_tracker(options: Mapping[str, Any]) -> Any:
@@ -92,10 +111,8 @@ class NorfairTracker:
     ) -> list[Track]:
         """Advance one frame; returns the confirmed live tracks (``px_per_m`` unused)."""
         det = as_detections(detections)
-        self.last_motion = IDENTITY.copy()
-        if self.estimator is not None and frame_gray is not None:
-            self.last_motion = self.estimator(frame_gray).matrix
-        self._to_ref = self._to_ref @ np.linalg.inv(_as3(self.last_motion))
+        self.last_motion = frame_motion(self.estimator, frame_gray)
+        self._to_ref = self._to_ref @ np.linalg.inv(as_homogeneous(self.last_motion))
         to_ref, from_ref = self._to_ref[:2], np.linalg.inv(self._to_ref)[:2]
         ref = apply_affine(to_ref, det[:, :2]) if len(det) else np.zeros((0, 2))
         wrapped = [

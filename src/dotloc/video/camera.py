@@ -37,11 +37,36 @@ import numpy as np
 
 from dotloc.errors import ConfigError, DataError
 
-# DJI Mini 2 (public specification sheet): 1/2.3" CMOS, 12 MP 4:3 stills (4000 x 3000),
-# FOV 83 degrees, 24 mm (35 mm-equivalent) lens, f/2.8; 4K video 3840 x 2160.
+# DJI Mini 2 (DJI's specification sheet, dji.com/mini-2/specs): 1/2.3" CMOS, 12 MP 4:3 stills
+# (4000 x 3000), FOV 83 degrees, 24 mm (35 mm-equivalent) lens, f/2.8; 4K video 3840 x 2160.
+# The one focal length of dotloc: see DJI_MINI_2_FOCAL_PX and PinholeCamera.dji_mini_2.
 DJI_MINI_2_DIAGONAL_FOV_DEG = 83.0
 DJI_MINI_2_SENSOR_ASPECT = 4.0 / 3.0
 DJI_MINI_2_VIDEO_SIZE = (3840, 2160)
+#: The 4:3 sensor's width over its diagonal (4/5): horizontal and diagonal extents of a frame
+#: that spans the sensor's full width.
+DJI_MINI_2_WIDTH_OVER_DIAGONAL = DJI_MINI_2_SENSOR_ASPECT / math.hypot(DJI_MINI_2_SENSOR_ASPECT, 1.0)
+#: Focal length in pixels of 4K (3840 px wide) video: 83 degrees is the sensor's diagonal, the
+#: 16:9 video keeps its full width, so ``f = 1920 / (tan(41.5 deg) * 4 / 5)`` (see
+#: :meth:`PinholeCamera.dji_mini_2`).
+DJI_MINI_2_FOCAL_PX = (DJI_MINI_2_VIDEO_SIZE[0] / 2.0) / (
+    math.tan(math.radians(DJI_MINI_2_DIAGONAL_FOV_DEG) / 2.0) * DJI_MINI_2_WIDTH_OVER_DIAGONAL
+)
+
+
+def ground_px_per_metre(altitude_m: float, focal_px: float = DJI_MINI_2_FOCAL_PX) -> float:
+    """Pixels per metre of flat ground seen straight down from ``altitude_m`` metres.
+
+    ``focal_px`` defaults to the DJI Mini 2 at 4K (:data:`DJI_MINI_2_FOCAL_PX`); give the focal
+    length of the frames' resolution otherwise (:meth:`PinholeCamera.scaled`).
+
+    Raises:
+        ConfigError: the altitude is not a positive number of metres.
+    """
+    if not (isinstance(altitude_m, (int, float)) and math.isfinite(altitude_m) and altitude_m > 0):
+        raise ConfigError(f"altitude must be a positive number of metres; got {altitude_m!r}.")
+    return float(focal_px) / float(altitude_m)
+
 
 # cv2.undistortPoints defaults to 5 iterations, which leaves pixel-level error near the corners
 # of wide lenses; iterate to convergence instead.
@@ -117,21 +142,25 @@ class PinholeCamera:
     def dji_mini_2(cls, width: int = 3840, height: int = 2160) -> PinholeCamera:
         """Nominal DJI Mini 2 video camera (no distortion), for frames of ``width`` x ``height``.
 
-        Derivation: DJI quotes an 83 degree FOV, which for a camera spec is the diagonal of the
-        4:3 sensor (a 24 mm equivalent lens gives 84 degrees over the 43.3 mm full-frame
-        diagonal, consistent). The horizontal half-angle is then
-        ``atan(tan(41.5 deg) * 4 / 5)`` = 35.3 deg (HFOV 70.6 deg). Assuming 16:9 video uses the
-        full sensor width (4000 px resampled to 3840), ``fx = fy = 1920 / tan(35.3 deg)``
-        = 2712.8 px at 4K (VFOV 43.4 deg), principal point at the centre. Other video sizes
-        of the same 16:9 aspect are scaled. These are nominal values: calibrate the actual
-        camera (for example with OpenCV's chessboard calibration) for accurate mapping, and
-        use :meth:`from_calibration_file`.
+        Source: DJI's specification sheet (dji.com/mini-2/specs): 1/2.3" CMOS (about 6.2 x
+        4.6 mm, 4:3, 4000 x 3000 px stills, 7.7 mm diagonal), lens FOV 83 deg, 35 mm-format
+        equivalent 24 mm, f/2.8; video 4K 3840 x 2160.
+
+        83 deg is the *diagonal* field of view, as camera makers quote it: a 24 mm-equivalent
+        lens spans ``2 atan(21.6 / 24)`` = 84 deg over the 43.3 mm full-frame diagonal, while
+        83 deg across the frame's *width* would be a 20 mm-equivalent lens (``18 / tan(41.5
+        deg)``) and contradict the 24 mm. Over the 4:3 sensor the width is 4/5 of the diagonal,
+        so the horizontal half-angle is ``atan(tan(41.5 deg) * 4 / 5)`` = 35.3 deg (HFOV 70.6
+        deg). 16:9 video keeps the sensor's full width (4000 px resampled to 3840) and crops
+        its height, so ``fx = fy = 1920 / tan(35.3 deg)`` = 2712.7 px at 4K
+        (:data:`DJI_MINI_2_FOCAL_PX`, VFOV 43.4 deg), principal point at the centre: one metre
+        of ground seen straight down from ``h`` metres spans ``2712.7 / h`` px
+        (:func:`ground_px_per_metre`). Other video sizes of the same 16:9 aspect are scaled.
+        These are nominal values: calibrate the actual camera (for example with OpenCV's
+        chessboard calibration) for accurate mapping, and use :meth:`from_calibration_file`.
         """
-        half_diag = math.tan(math.radians(DJI_MINI_2_DIAGONAL_FOV_DEG) / 2.0)
-        aspect = DJI_MINI_2_SENSOR_ASPECT
-        tan_half_h = half_diag * aspect / math.hypot(aspect, 1.0)
         w4k, h4k = DJI_MINI_2_VIDEO_SIZE
-        f = (w4k / 2.0) / tan_half_h
+        f = DJI_MINI_2_FOCAL_PX
         cam = cls(f, f, w4k / 2.0, h4k / 2.0, w4k, h4k)
         return cam if (width, height) == (w4k, h4k) else cam.scaled(width, height)
 

@@ -13,7 +13,7 @@ crossing can come from the people's motion, the drone's, or both.
   (or with it, faster); a pairing mistake, a missed detection in the crossing frame or a point
   jittering on the line miscounts, and nobody is ever recognised twice (a person who crosses
   back and forth is counted every time).
-* :class:`LineCounter` counts confirmed *tracks* (:mod:`dotloc.video.tracking`): each track id
+* :class:`LineCounter` counts confirmed *tracks* (:mod:`dotloc.tracking.tracker`): each track id
   at most once per direction. Crossings made while a track is still tentative are remembered
   and counted when it is confirmed, so false positives that never confirm are never counted.
 """
@@ -29,7 +29,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from dotloc.errors import ConfigError
-from dotloc.video.tracking import Track, as_detections
+from dotloc.video.detections import TrackView, as_detections
 
 DIRECTIONS = ("down", "up")
 
@@ -120,7 +120,7 @@ class LineCounter(_Line):
         return {d: len(ids) for d, ids in self.counted.items()}
 
     def update(
-        self, tracks: Iterable[Track], frame_index: int, frame_height: int | None = None
+        self, tracks: Iterable[TrackView], frame_index: int, frame_height: int | None = None
     ) -> list[Crossing]:
         """Feed this frame's live tracks (tentative ones too); returns the newly counted crossings.
 

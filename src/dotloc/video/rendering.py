@@ -22,7 +22,7 @@ import numpy as np
 from scipy.ndimage import gaussian_filter
 
 from dotloc.errors import ConfigError
-from dotloc.video.tracking import Track
+from dotloc.video.detections import TrackView
 
 RED = (0, 0, 255)
 WHITE = (255, 255, 255)
@@ -124,7 +124,7 @@ def draw_minimap(
 def annotate_frame(
     frame: np.ndarray,
     detections: np.ndarray | None,
-    tracks: Sequence[Track] = (),
+    tracks: Sequence[TrackView] = (),
     line_y: float | None = None,
     counts: dict[str, int] | None = None,
     minimap: dict | None = None,

@@ -11,6 +11,9 @@ import numpy as np
 
 from dotloc.errors import ConfigError, DataError
 
+#: The video file suffixes every program accepts (predict, track).
+VIDEO_SUFFIXES = (".mp4", ".mov", ".avi", ".mkv")
+
 
 def video_fps(path: str | Path) -> float:
     """Frame rate stored in a video file (0 when the container does not say)."""

@@ -1,12 +1,24 @@
 """The drone camera: a nadir pinhole model of a DJI Mini 2 at 4K, and its path over the world.
 
-Pinhole model. A DJI Mini 2 records 3840 px wide with a horizontal field of view of about 83 deg,
-so its focal length is ``f = (3840 / 2) / tan(83 deg / 2) ~= 2170 px``. Looking straight down
-from altitude ``h`` metres, one metre on the ground spans ``f / h`` pixels (41.7 px/m at 52 m).
-The head of a person seen from above is modelled as a disc of ``head_diameter_m`` = 0.15 m
-(the breadth of a head; the whole head with the ears is closer to 0.2 m, which would give
-16.7 -> 4.3 px and overshoot the 12 -> 2-3 px seen on UP-COUNT), so its diameter is
-``0.15 * 2170 / h``: 12.5 px at 26 m, 5.4 px at 60 m, 3.2 px at 101 m.
+Pinhole model. The camera is :mod:`dotloc.video.camera`'s DJI Mini 2, the one focal length of
+dotloc (:data:`~dotloc.video.camera.DJI_MINI_2_FOCAL_PX`: 83 deg is the diagonal FOV of the 4:3
+sensor, see :meth:`~dotloc.video.camera.PinholeCamera.dji_mini_2`): looking straight down
+from altitude ``h`` metres, one metre of ground spans ``f / h`` camera pixels
+(:func:`camera_px_per_metre`).
+
+World scale. The generator draws its world at :data:`WORLD_SCALE` = 4/5 of that scale:
+:func:`pixels_per_metre` is ``WORLD_SCALE * f / h`` (41.7 px per world metre at 52 m). This is
+the scale of every synthetic set and flight the recorded results were made with (generator
+versions 1-4 read 83 deg as the horizontal FOV, which makes every length 4/5 of the camera's:
+the sensor's width over its diagonal); it is kept so that the same configs render the same
+pixels. A world metre is therefore 0.8 m on the camera's ground at the frame's altitude.
+
+The head of a person seen from above is a disc of ``head_diameter_m`` = 0.15 world metres, which
+is ``0.15 * WORLD_SCALE`` = 0.12 m on the camera's ground: its pixel size was calibrated against
+the heads seen on UP-COUNT (12 px at 26 m, 2-3 px at 101 m; 0.12 m is also what a DJI Mini 2's
+12 px at 26 m measure), not taken from a head's breadth. Its diameter is ``325.5 / h`` px
+(:data:`HEAD_PX_AT_1M`, training's ``head_px_at_1m``): 12.5 px at 26 m, 5.4 px at 60 m, 3.2 px
+at 101 m.
 
 Every preset uses this 4K pixel scale: a smaller preset sees a smaller patch of ground (a crop of
 the 4K frame), never a downscaled one.
@@ -23,19 +35,36 @@ from dataclasses import dataclass
 
 import numpy as np
 
-HFOV_DEG = 83.0
-REFERENCE_WIDTH = 3840
-FOCAL_PX = (REFERENCE_WIDTH / 2) / math.tan(math.radians(HFOV_DEG / 2))
+from dotloc.video.camera import (
+    DJI_MINI_2_FOCAL_PX,
+    DJI_MINI_2_WIDTH_OVER_DIAGONAL,
+    ground_px_per_metre,
+)
+
+#: The world's pixels per world metre over the camera's pixels per ground metre (see above).
+WORLD_SCALE = DJI_MINI_2_WIDTH_OVER_DIAGONAL
+#: World pixels per world metre at 1 m altitude (4K pixel scale).
+FOCAL_PX = WORLD_SCALE * DJI_MINI_2_FOCAL_PX
+#: Head disc diameter in world metres (the generator's default ``head_diameter_m``).
+HEAD_DIAMETER_M = 0.15
+#: Head diameter in pixels times the altitude in metres: training's ``head_px_at_1m``.
+HEAD_PX_AT_1M = HEAD_DIAMETER_M * FOCAL_PX
 FRAME_INTERVAL_S = 1.0  # UP-COUNT keeps one frame per second of video
 
 
 def pixels_per_metre(altitude: float) -> float:
-    """Ground pixels per metre at ``altitude`` metres for the 4K pinhole model."""
+    """World pixels per world metre at ``altitude`` metres (4K pixel scale; see the module docs)."""
     return FOCAL_PX / float(altitude)
 
 
-def head_diameter_px(altitude: float, head_diameter_m: float = 0.15) -> float:
-    """Head diameter in (4K-scale) pixels at ``altitude`` metres."""
+def camera_px_per_metre(altitude: float) -> float:
+    """The camera's ground pixels per metre at ``altitude`` metres (a flight's ``pxPerMetre``)."""
+    return ground_px_per_metre(float(altitude))
+
+
+def head_diameter_px(altitude: float, head_diameter_m: float = HEAD_DIAMETER_M) -> float:
+    """Head diameter in (4K-scale) pixels at ``altitude`` metres (``head_diameter_m`` in world
+    metres)."""
     return head_diameter_m * pixels_per_metre(altitude)
 
 

@@ -14,31 +14,36 @@ written as::
     <root>/<seq>/img1/000001.jpg    the frames (RGB written as JPEG)
 
 which :func:`dotloc.tracking.mot.read_gt_root`, ``src/eval_tracks.py gt=<root>`` and
-``src/track.py input=<root>/<seq>`` read. Like UP-COUNT and the renderer, a flight has one frame
+``src/track.py input=<root>/<seq>`` read.
+
+This module plans and renders flights. Their writer, :func:`~dotloc.tracking.flights.write_flights`,
+sits with the MOT files in :mod:`dotloc.tracking.flights` (tracking reads datasets, so the
+generator imports nothing of tracking); ``write_flight``, ``write_flights`` and ``main`` asked
+of this module are forwarded there. Like UP-COUNT and the renderer, a flight has one frame
 per second (people move a few metres between frames, tens of pixels): a hard setting for a
 tracker, harder than UP-COUNT-TRACK's (about 5 px per frame at 4K).
 
     python -m dotloc.data.synthetic.flights --root data/flights --n 4 --frames 120
+
+``pxPerMetre`` is the camera's ground scale at the flight's altitude
+(:func:`~dotloc.data.synthetic.camera.camera_px_per_metre`, the one DJI Mini 2 model).
 """
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
-import os
 from collections.abc import Iterator
-from pathlib import Path
+from typing import Any
 
-import cv2
 import numpy as np
 
-from dotloc.data.synthetic.camera import pixels_per_metre
 from dotloc.data.synthetic.config import SyntheticConfig
 from dotloc.data.synthetic.sequence import Frame, SequenceRenderer, plan_sequences
-from dotloc.errors import ConfigError, DataError
+from dotloc.errors import ConfigError
 
-BOX = 20.0
 FRAME_RATE = 1
+#: Names of the flight writer, forwarded to :mod:`dotloc.tracking.flights`.
+WRITER_NAMES = ("write_flight", "write_flights", "main")
 
 
 def flight_config(
@@ -91,87 +96,13 @@ def frame_rows(frame: Frame) -> np.ndarray:
     )
 
 
-def write_flight(
-    root: str | os.PathLike,
-    config: SyntheticConfig,
-    index: int,
-    n_frames: int,
-    jpeg_quality: int = 92,
-    write_images: bool = True,
-) -> Path:
-    """Render flight ``index`` and write it in the MOTChallenge layout; returns ``<root>/<seq>``."""
-    root = Path(root)
-    rows, size, name, altitude = [], None, None, None
-    seq_dir: Path | None = None
-    for frame in render_flight(config, index, n_frames):
-        if seq_dir is None:
-            name, altitude = frame.sequence, frame.altitude
-            seq_dir = root / name
-            (seq_dir / "gt").mkdir(parents=True, exist_ok=True)
-            if write_images:
-                (seq_dir / "img1").mkdir(exist_ok=True)
-        size = (frame.image.shape[1], frame.image.shape[0])
-        rows.append(frame_rows(frame))
-        if write_images:
-            path = seq_dir / "img1" / f"{frame.frame:06d}.jpg"
-            ok = cv2.imwrite(
-                str(path),
-                cv2.cvtColor(frame.image, cv2.COLOR_RGB2BGR),
-                [cv2.IMWRITE_JPEG_QUALITY, int(jpeg_quality)],
-            )
-            if not ok:
-                raise DataError(f"{path}: OpenCV could not write the frame.")
-    assert seq_dir is not None and size is not None
-    all_rows = np.concatenate(rows) if rows else np.zeros((0, 5))
-    lines = [
-        f"{int(f)},{int(i)},{x - BOX / 2:.2f},{y - BOX / 2:.2f},{BOX:g},{BOX:g},1,-1,-1,-1"
-        for f, i, x, y, _ in all_rows
-    ]
-    (seq_dir / "gt" / "gt.txt").write_text("\n".join(lines) + ("\n" if lines else ""))
-    info = [
-        "[Sequence]",
-        f"name={name}",
-        "imDir=img1",
-        f"frameRate={FRAME_RATE}",
-        f"seqLength={int(n_frames)}",
-        f"imWidth={size[0]}",
-        f"imHeight={size[1]}",
-        "imExt=.jpg",
-        f"altitude={altitude:.1f}",
-        f"pxPerMetre={pixels_per_metre(altitude):.4f}",
-    ]
-    (seq_dir / "seqinfo.ini").write_text("\n".join(info) + "\n")
-    return seq_dir
+def __getattr__(name: str) -> Any:
+    if name not in WRITER_NAMES:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    from dotloc.tracking import flights  # the writer sits above: tracking reads datasets
 
-
-def write_flights(
-    root: str | os.PathLike,
-    config: SyntheticConfig,
-    n_frames: int,
-    indices: list[int] | None = None,
-    write_images: bool = True,
-) -> list[Path]:
-    """Write every test-split flight of ``config`` (or the given 1-based ``indices``)."""
-    plans = plan_sequences(config)
-    if indices is None:
-        indices = [p.index for p in plans if p.split == "test"]
-    return [write_flight(root, config, i, n_frames, write_images=write_images) for i in indices]
-
-
-def main(argv: list[str] | None = None) -> None:
-    """Command line: write synthetic flights."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--root", required=True, help="output folder (<root>/<seq>/...)")
-    parser.add_argument("--n", type=int, default=4, help="number of flights")
-    parser.add_argument("--frames", type=int, default=120, help="frames per flight (1 fps)")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--preset", default="small")
-    parser.add_argument("--count-median", type=float, default=20.0)
-    args = parser.parse_args(argv)
-    config = flight_config(args.n, args.seed, args.preset, count_median=args.count_median)
-    for path in write_flights(args.root, config, args.frames):
-        print(path)
+    return getattr(flights, name)
 
 
 if __name__ == "__main__":
-    main()
+    __getattr__("main")()

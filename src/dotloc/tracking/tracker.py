@@ -3,7 +3,7 @@
 Each frame:
 
 1. camera-motion compensation (optional): the frame-to-frame image motion of the background
-   (:mod:`dotloc.video.camera_motion`) moves every track's state into the new frame's pixels;
+   (:mod:`dotloc.tracking.camera_motion`) moves every track's state into the new frame's pixels;
 2. prediction: constant velocity (``motion="constant_velocity"``) or none (``"static"``);
 3. association: Hungarian assignment (``scipy.optimize.linear_sum_assignment``) on the
    distance between predicted tracks and detections, gated at ``max_distance`` pixels; the
@@ -16,14 +16,14 @@ Each frame:
    track and a detection unmatched, so a pair is made only where it lowers the total cost;
    ``"max_pairs"`` (the tracker before issue 17) made as many pairs as it could, which in a
    dense crowd hands identities along a row of neighbours whenever one person walks out of
-   its gate. With ``appearance`` (:class:`~dotloc.video.appearance.AppearanceOptions`) and a
+   its gate. With ``appearance`` (:class:`~dotloc.tracking.appearance.AppearanceOptions`) and a
    colour frame, the cost is distance / gate plus the weighted colour difference of head and
    clothes (*re-identification* of neighbours that pass each other). With ``cascade``, a
    track seen only once (no velocity yet) that found nothing in its gate searches
    ``new_gate_m`` metres, as far as a person walks between frames, and takes a detection only
    where the pair is unambiguous. With ``fresh_motion="coherent"`` a track seen once is
    predicted one step on, the step that explains the most of its neighbourhood
-   (:mod:`dotloc.video.coherent_motion`: walkers in a group share their step, people who
+   (:mod:`dotloc.tracking.coherent_motion`: walkers in a group share their step, people who
    stand share none; steps up to ``step_m`` metres, or three gates without the altitude)
    instead of where it was; a track whose first match needed a guessed step
    is confirmed only by a third detection, or by two detections of at least
@@ -47,20 +47,23 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from dotloc.errors import ConfigError
-from dotloc.video.appearance import AppearanceOptions, appearance_distance, describe
-from dotloc.video.camera_motion import IDENTITY, CameraMotionEstimator, apply_affine
-from dotloc.video.coherent_motion import coherent_steps
+from dotloc.tracking.appearance import AppearanceOptions, appearance_distance, describe
+from dotloc.tracking.assignment import assign_pairs
+from dotloc.tracking.camera_motion import (
+    IDENTITY,
+    CameraMotionEstimator,
+    apply_affine,
+    frame_motion,
+)
+from dotloc.tracking.coherent_motion import coherent_steps
+from dotloc.video.detections import as_detections
 
 Motion = Literal["constant_velocity", "static"]
 Compensation = Literal["phase_correlation", "optical_flow", "ecc"] | None
 
-_FORBIDDEN = 1e9
 ASSIGNMENTS = ("max_pairs", "min_cost")
 FRESH_MOTIONS = ("zero", "coherent")
 SUPPORT = 0.3  # coherent motion: a step counts within this fraction of the gate
@@ -95,24 +98,6 @@ class Track:
     descriptor: np.ndarray | None = None
     guessed: bool = False
     min_confidence: float = 1.0
-
-
-def as_detections(detections: np.ndarray | None) -> np.ndarray:
-    """Detections as a float (N, 3) array of x, y, confidence (confidence 1 if only x, y given)."""
-    if detections is None:
-        return np.zeros((0, 3))
-    det = np.asarray(detections, dtype=float)
-    if det.size == 0:
-        return np.zeros((0, 3))
-    if det.ndim != 2 or det.shape[1] < 2:
-        raise ConfigError(
-            f"Detections must be an (N, 3) array of x, y, confidence; got shape {det.shape}."
-        )
-    if det.shape[1] == 2:
-        det = np.concatenate([det, np.ones((det.shape[0], 1))], axis=1)
-    if not np.isfinite(det[:, :2]).all():
-        raise ConfigError("Detections contain NaN or infinite coordinates.")
-    return det[:, :3]
 
 
 class Tracker:
@@ -242,13 +227,9 @@ class Tracker:
         self._det_desc = None
         if self.appearance is not None and frame_gray is not None and np.ndim(frame_gray) == 3:
             self._det_desc = describe(frame_gray, det, self.appearance, self.px_per_m)
-        self.last_motion = IDENTITY.copy()
         if frame_gray is not None:
             self._frame_size = (int(np.shape(frame_gray)[1]), int(np.shape(frame_gray)[0]))
-        if self.estimator is not None and frame_gray is not None:
-            self.last_motion = self.estimator(frame_gray).matrix
-        elif self.estimator is not None:
-            self.estimator.reset()  # never compare the next frame with a stale one
+        self.last_motion = frame_motion(self.estimator, frame_gray)
         # people enter and leave at the edges: as far in as the camera moved, plus a margin
         self._band = self.edge_band_px + float(np.hypot(*self.last_motion[:, 2]))
         self._move_with_camera(self.last_motion)
@@ -305,7 +286,7 @@ class Tracker:
         return pos
 
     def _coherent(self, predicted: np.ndarray, det: np.ndarray) -> np.ndarray:
-        """Predictions with a step from :mod:`dotloc.video.coherent_motion` for tracks seen once."""
+        """Predictions with a step from :mod:`dotloc.tracking.coherent_motion` for tracks seen once."""
         if not self.tracks or det.shape[0] == 0:
             return predicted
         fresh = np.array([t.hits == 1 and t.missed == 0 for t in self.tracks])
@@ -406,7 +387,7 @@ class Tracker:
                 keep = ~(app > opts.max_distance)
                 rows, cols, cost = rows[keep], cols[keep], cost[keep]
         unmatched = limit if self.assignment == "min_cost" else None
-        r, c = _assign(rows, cols, cost, len(pred), len(points), unmatched)
+        r, c = assign_pairs(rows, cols, cost, len(pred), len(points), unmatched)
         return track_rows[r], det_rows[c]
 
     def _appearance_cost(self, track_index: np.ndarray, det_index: np.ndarray) -> np.ndarray:
@@ -468,60 +449,3 @@ class Tracker:
         )
         self._next_id += 1
         return track
-
-
-def _assign(
-    rows: np.ndarray,
-    cols: np.ndarray,
-    cost: np.ndarray,
-    n_rows: int,
-    n_cols: int,
-    unmatched: np.ndarray | None = None,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Minimum-cost one-to-one assignment among candidate pairs, solved per connected group.
-
-    ``unmatched`` (one value per row, or ``None``):
-
-    * ``None``: maximises the number of pairs first, then minimises their total cost, as a
-      dense Hungarian problem with forbidden entries does (the original tracker). In a dense
-      crowd this chains: a track whose person walked out of its gate takes a neighbour's
-      detection so that one more pair is made, and the neighbour takes the next one's.
-    * per-row costs ``u``: leaving track ``i`` and a detection unmatched costs ``u[i]``, so a
-      pair is made only where it lowers the total cost: a track takes another's detection only
-      if that is cheaper than both staying unmatched. Solved as the same rectangular problem
-      with every non-candidate entry of row ``i`` at ``u[i]`` (a pair at that cost is the same
-      as none).
-    """
-    empty = np.zeros(0, dtype=int)
-    if unmatched is not None and rows.size:
-        cheaper = cost < np.asarray(unmatched, float)[rows]
-        rows, cols, cost = rows[cheaper], cols[cheaper], cost[cheaper]
-    if rows.size == 0:
-        return empty, empty
-    graph = coo_matrix(
-        (np.ones(rows.size), (rows, n_rows + cols)), shape=(n_rows + n_cols, n_rows + n_cols)
-    )
-    _, label = connected_components(graph, directed=False)
-    group = label[rows]
-    size = np.bincount(group)
-    alone = size[group] == 1  # a pair that shares its track and detection with no other pair
-    out_r, out_c = [rows[alone]], [cols[alone]]
-    shared = np.nonzero(~alone)[0]
-    order = shared[np.argsort(group[shared], kind="stable")]
-    cuts = np.flatnonzero(np.diff(group[order])) + 1
-    for part in np.split(order, cuts) if order.size else []:
-        r, c, d = rows[part], cols[part], cost[part]
-        ur, ri = np.unique(r, return_inverse=True)
-        uc, ci = np.unique(c, return_inverse=True)
-        if unmatched is None:
-            dense = np.full((len(ur), len(uc)), _FORBIDDEN)
-        else:
-            dense = np.repeat(np.asarray(unmatched, float)[ur][:, None], len(uc), axis=1)
-        dense[ri, ci] = d
-        a, b = linear_sum_assignment(dense)
-        candidate = np.zeros(dense.shape, bool)
-        candidate[ri, ci] = True
-        keep = candidate[a, b]
-        out_r.append(ur[a[keep]])
-        out_c.append(uc[b[keep]])
-    return np.concatenate(out_r), np.concatenate(out_c)
