@@ -1,4 +1,5 @@
-"""UP-COUNT and DroneCrowd readers on tiny trees in their layouts."""
+"""UP-COUNT and DroneCrowd readers on tiny trees in their layouts, and the body every reader
+shares (frames kept, every_nth checked)."""
 
 from __future__ import annotations
 
@@ -14,12 +15,16 @@ import scipy.io
 from dotloc.data import (
     DataWarning,
     DroneCrowdDataset,
+    PointsCsvDataset,
     UpCountDataset,
     dronecrowd_records,
     fold_clips,
+    get_dataset,
 )
+from dotloc.data.split_dataset import ReadOptions
+from dotloc.data.upcount import read_label_tree
 from dotloc.errors import ConfigError, DataError
-from tests.data.trees import frame, write_dronecrowd, write_jpeg, write_upcount
+from tests.data.trees import frame, write_dronecrowd, write_jpeg, write_points_csv, write_upcount
 
 SPLITS = {
     "train": {"0002": [[[1, 2], [3, 4]], []], "0001": [[[10.5, 20.25]]]},
@@ -208,3 +213,61 @@ def test_dronecrowd_bad_mat_names_file(dronecrowd: Path) -> None:
         DataError, match=r"GT_img031002.mat: 'image_info' has an unexpected structure"
     ):
         data[1]
+
+
+# ---- the body every reader shares -----------------------------------------------------------
+
+
+@pytest.mark.parametrize("layout", ["upcount", "dronecrowd", "points_csv"])
+@pytest.mark.parametrize("every_nth", [0, -2, 1.5, "2"])
+def test_every_reader_refuses_a_bad_every_nth_alike(
+    tmp_path: Path, layout: str, every_nth: object
+) -> None:
+    # refused before any file is read: the roots do not exist
+    reader = {
+        "upcount": UpCountDataset,
+        "dronecrowd": DroneCrowdDataset,
+        "points_csv": PointsCsvDataset,
+    }[layout]
+    with pytest.raises(ConfigError, match=r"data\.train_every_nth: got .*; use an integer >= 1"):
+        reader(tmp_path / "missing", "train", every_nth=every_nth)
+    with pytest.raises(ConfigError, match=r"data\.train_every_nth"):
+        ReadOptions(every_nth=every_nth)
+
+
+def test_every_reader_keeps_every_nth_then_max_samples_and_renumbers(tmp_path: Path) -> None:
+    up = write_upcount(tmp_path / "u", {"train": {"0001": [[]] * 2, "0002": [[]] * 4}})
+    dc = write_dronecrowd(tmp_path / "dc", {"train": {11: 2, 12: 4}, "val": {}, "test": {}})
+    names = [f"s{s}/{s}{f:03d}.jpg" for s, n in ((1, 2), (2, 4)) for f in range(n)]
+    csv = write_points_csv(tmp_path / "csv", {name: [] for name in names})
+    read = ReadOptions(every_nth=2, max_samples=2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DataWarning)  # points_csv: no split column
+        datasets = [
+            get_dataset("upcount").read(up, "train", read),
+            get_dataset("dronecrowd").read(dc, "train", read),
+            get_dataset("points_csv").read(csv, "train", read),
+        ]
+    for data in datasets:
+        # frames 0..5 in order: every 2nd is 0, 2, 4 (sequence 1 frame 0, sequence 2 frames 0
+        # and 2); the first two of those are one frame of each sequence, numbered 0 and 1
+        assert len(data) == 2
+        assert [r.sequence_id for r in data.records] == [0, 1]
+        assert data.sequences == sorted({r.sequence for r in data.records})
+    assert [(r.sequence, r.frame) for r in datasets[0].records] == [("0001", 0), ("0002", 0)]
+    assert [(r.sequence, r.frame) for r in datasets[1].records] == [("011", 1), ("012", 1)]
+    assert [(r.sequence, r.frame) for r in datasets[2].records] == [("s1", 0), ("s2", 0)]
+
+
+def test_upcount_label_tree_is_read_by_the_training_reader(upcount: Path) -> None:
+    tree = read_label_tree(upcount / "labels", ["0001", "0002"])
+    train = UpCountDataset(upcount, "train")
+    assert sorted(tree) == sorted(r.stem for r in train.records)
+    for i, record in enumerate(train.records):
+        np.testing.assert_array_equal(tree[record.stem], train[i]["label_points"])
+        assert tree[record.stem].dtype == np.float32
+    (upcount / "labels" / "0001" / "0001__0000__62.5.txt").write_text("1,2\n")  # commas read
+    again = read_label_tree(upcount / "labels", ["0001"])
+    np.testing.assert_array_equal(again["0001__0000__62.5"], [[1, 2]])
+    with pytest.raises(DataError, match=r"0009: sequence label folder not found"):
+        read_label_tree(upcount / "labels", ["0009"])

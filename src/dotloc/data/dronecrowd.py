@@ -18,10 +18,11 @@ import re
 from collections import deque
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
-from dotloc.data.frames import FrameDataset, FrameLabels, FrameRecord, number_sequences
-from dotloc.data.issues import IssueLog
+from dotloc.data.frames import FrameLabels, FrameRecord
 from dotloc.data.labels import read_mat_points
+from dotloc.data.split_dataset import ReadOptions, SplitDataset, check_every_nth, keep_frames
 from dotloc.data.upcount import report_problems
 from dotloc.errors import ConfigError, DataError
 
@@ -114,19 +115,19 @@ def dronecrowd_records(
         root: the dataset folder.
         split: ``train``, ``val`` or ``test``.
         fold: None (or -1) for the official folders, else the authors' fold 0..4.
-        every_nth: keep every n-th frame of the sorted list (the authors train on every 4th).
+        every_nth: keep every n-th frame of the sorted list (the authors train on every 4th),
+            of those the layout lists (as every reader keeps them: :func:`keep_frames`).
         on_error: ``raise`` for a file name off the pattern or a missing ``.mat`` file; ``skip``
             leaves such frames out with one warning naming them and their count.
     """
     root = Path(root)
     if split not in SPLITS:
         raise ConfigError(f"DroneCrowd split {split!r}: choose one of {SPLITS}")
-    if not isinstance(every_nth, int) or every_nth < 1:
-        raise ConfigError(f"data.train_every_nth: got {every_nth!r}; use an integer >= 1")
+    check_every_nth(every_nth)
     if not root.is_dir():
         raise DataError(missing_root_message(root))
     images = _split_files(root, split, fold, _folder_images, lambda p: p.stem)
-    images = sorted(images, key=str)[::every_nth]
+    images = sorted(images, key=str)
     problems: list[str] = []
     records: list[FrameRecord] = []
     for image in images:
@@ -140,7 +141,27 @@ def dronecrowd_records(
             continue
         records.append(FrameRecord(image, labels, match.group(1), 0, int(match.group(2))))
     report_problems(problems, on_error, f"DroneCrowd {split}")
-    return number_sequences(records)
+    return keep_frames(records, every_nth)
+
+
+class DroneCrowdDataset(SplitDataset):
+    """One DroneCrowd split as raw samples (see :mod:`dotloc.data.frames`); altitude is nan.
+
+    Args:
+        root, split: as :func:`dronecrowd_records`.
+        options: how to read it (:class:`~dotloc.data.split_dataset.ReadOptions`: ``fold`` and
+            ``on_error`` as :func:`dronecrowd_records` takes them, ``every_nth`` (the authors
+            train on every 4th frame), ``max_samples``, ``frame_size`` (DroneCrowd frames are
+            1920 x 1080), ``on_size_mismatch``, ``issues``).
+        fields: fields of ``options`` set by name (``fold=2``, ``every_nth=4``).
+    """
+
+    def __init__(
+        self, root: str | Path, split: str, options: ReadOptions | None = None, **fields: Any
+    ) -> None:
+        read = ReadOptions.of(options, fields)
+        records = dronecrowd_records(root, split, read.fold, on_error=read.on_error)
+        super().__init__(records, read_mat_points, f"dronecrowd/{split}", read)
 
 
 def _gt_files(root: Path, folder: str) -> list[Path]:
@@ -179,34 +200,3 @@ def dronecrowd_labels(root: str | Path, split: str, fold: int | None = None) -> 
             f"No GT_img*.mat files for the {split} split under {root}; nothing to evaluate."
         )
     return frames
-
-
-class DroneCrowdDataset(FrameDataset):
-    """One DroneCrowd split as raw samples (see :mod:`dotloc.data.frames`); altitude is nan.
-
-    Args:
-        root, split, fold, every_nth, on_error: as :func:`dronecrowd_records`.
-        frame_size, on_size_mismatch: as :class:`~dotloc.data.frames.FrameDataset`
-            (DroneCrowd frames are 1920 x 1080).
-        max_samples: keep only the first ``max_samples`` frames (tests, smoke runs).
-        issues: shared counters of clipped points.
-    """
-
-    def __init__(
-        self,
-        root: str | Path,
-        split: str,
-        fold: int | None = None,
-        every_nth: int = 1,
-        frame_size: tuple[int, int] | None = None,
-        on_size_mismatch: str = "raise",
-        on_error: str = "raise",
-        max_samples: int | None = None,
-        issues: IssueLog | None = None,
-    ) -> None:
-        records = dronecrowd_records(root, split, fold, every_nth, on_error)
-        if max_samples is not None:
-            records = number_sequences(records[: int(max_samples)])
-        super().__init__(
-            records, read_mat_points, f"dronecrowd/{split}", frame_size, on_size_mismatch, issues
-        )

@@ -30,13 +30,15 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
+from typing import Any
 
 import numpy as np
 
-from dotloc.data.frames import FrameDataset, FrameLabels, FrameRecord, number_sequences
+from dotloc.data.frames import FrameLabels, FrameRecord
 from dotloc.data.images import IMAGE_SUFFIXES
-from dotloc.data.issues import IssueLog, warn
+from dotloc.data.issues import warn
 from dotloc.data.labels import parse_number, read_points, warn_duplicates
+from dotloc.data.split_dataset import ReadOptions, SplitDataset, keep_frames
 from dotloc.data.upcount import report_problems
 from dotloc.errors import ConfigError, DataError
 
@@ -258,6 +260,7 @@ def points_csv_records(
 
     ``on_error``: ``raise`` a DataError for an image the CSV lists that is not under
     ``images/``; ``skip`` leaves such images out with one warning naming them and their count.
+    ``every_nth``: keep every n-th of the frames kept (:func:`~dotloc.data.split_dataset.keep_frames`).
     """
     _check_split(split)
     index = read_index(root)
@@ -282,7 +285,7 @@ def points_csv_records(
         FrameRecord(folder / f.name, None, sequence, 0, number, math.nan, points=f.points)
         for f, sequence, number in _numbered(kept)
     ]
-    return number_sequences(records[::every_nth])
+    return keep_frames(records, every_nth)
 
 
 def points_csv_labels(root: str | Path, split: str) -> list[FrameLabels]:
@@ -306,30 +309,20 @@ def points_csv_labels(root: str | Path, split: str) -> list[FrameLabels]:
     return frames
 
 
-class PointsCsvDataset(FrameDataset):
+class PointsCsvDataset(SplitDataset):
     """One split of a folder + CSV dataset as raw samples (see :mod:`dotloc.data.frames`).
 
     Args:
-        root, split, on_error, every_nth: as :func:`points_csv_records`.
-        frame_size, on_size_mismatch: as :class:`~dotloc.data.frames.FrameDataset`.
-        max_samples: keep only the first ``max_samples`` frames (tests, smoke runs).
-        issues: shared counters of clipped points.
+        root, split: as :func:`points_csv_records`.
+        options: how to read it (:class:`~dotloc.data.split_dataset.ReadOptions`: ``on_error``
+            as :func:`points_csv_records` takes it, ``every_nth``, ``max_samples``,
+            ``frame_size``, ``on_size_mismatch``, ``issues``).
+        fields: fields of ``options`` set by name (``every_nth=2``, ``on_error="skip"``).
     """
 
     def __init__(
-        self,
-        root: str | Path,
-        split: str,
-        frame_size: tuple[int, int] | None = None,
-        on_size_mismatch: str = "raise",
-        on_error: str = "raise",
-        max_samples: int | None = None,
-        issues: IssueLog | None = None,
-        every_nth: int = 1,
+        self, root: str | Path, split: str, options: ReadOptions | None = None, **fields: Any
     ) -> None:
-        records = points_csv_records(root, split, on_error, every_nth)
-        if max_samples is not None:
-            records = number_sequences(records[: int(max_samples)])
-        super().__init__(
-            records, read_points, f"points_csv/{split}", frame_size, on_size_mismatch, issues
-        )
+        read = ReadOptions.of(options, fields)
+        records = points_csv_records(root, split, read.on_error)
+        super().__init__(records, read_points, f"points_csv/{split}", read)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -19,22 +20,9 @@ from torch.utils.data import Dataset
 
 from dotloc.data import dronecrowd, points_csv, upcount
 from dotloc.data.frames import FrameLabels
-from dotloc.data.issues import IssueLog
+from dotloc.data.split_dataset import ReadOptions
 from dotloc.data.stats import DATASET_STATS, IMAGENET_STATS, Stats
 from dotloc.errors import ConfigError, DataError
-
-
-@dataclass(frozen=True)
-class ReadOptions:
-    """What the data module passes every image reader (see :class:`~dotloc.data.DotDataModule`)."""
-
-    fold: int | None = None
-    every_nth: int = 1
-    frame_size: tuple[int, int] | None = None
-    on_size_mismatch: str = "raise"
-    on_error: str = "raise"
-    max_samples: int | None = None
-    issues: IssueLog | None = None
 
 
 @dataclass(frozen=True)
@@ -162,30 +150,6 @@ def parse_frame_name(stem: str) -> tuple[str, int]:
 # ---- the layouts -------------------------------------------------------------------------
 
 
-def _read_upcount(name: str) -> Callable[[Path, str, ReadOptions], Dataset]:
-    def read(root: Path, split: str, o: ReadOptions) -> Dataset:
-        return upcount.UpCountDataset(
-            root, split, o.frame_size, o.on_size_mismatch, o.on_error, o.max_samples, o.issues,
-            name=name, every_nth=o.every_nth,
-        )
-
-    return read
-
-
-def _read_dronecrowd(root: Path, split: str, o: ReadOptions) -> Dataset:
-    return dronecrowd.DroneCrowdDataset(
-        root, split, o.fold, o.every_nth, o.frame_size, o.on_size_mismatch, o.on_error,
-        o.max_samples, o.issues,
-    )
-
-
-def _read_points_csv(root: Path, split: str, o: ReadOptions) -> Dataset:
-    return points_csv.PointsCsvDataset(
-        root, split, o.frame_size, o.on_size_mismatch, o.on_error, o.max_samples, o.issues,
-        every_nth=o.every_nth,
-    )
-
-
 def _split_file(root: Path, split: str, fold: int | None) -> str:
     return str(root / f"{split}.txt")
 
@@ -220,20 +184,28 @@ def _synthetic_test_split(test_styles: str) -> str:
     return split_for_test_styles(test_styles)
 
 
-_UPCOUNT_SPLITS = upcount.SPLITS + upcount.EXTRA_SPLITS
-
-register(
-    DatasetSpec(
-        name="upcount",
-        title="UP-COUNT",
-        splits=_UPCOUNT_SPLITS,
-        read=_read_upcount("upcount"),
-        labels=lambda root, split, fold: upcount.upcount_labels(root, split, "upcount"),
-        missing_root=upcount.missing_root_message,
+def _upcount_layout(name: str, title: str, **spec: Any) -> DatasetSpec:
+    """A dataset written in UP-COUNT's layout (UP-COUNT itself, the synthetic set): its
+    splits, readers, frame names and tracking layout; ``spec`` holds the rest."""
+    return DatasetSpec(
+        name=name,
+        title=title,
+        splits=upcount.SPLITS + upcount.EXTRA_SPLITS,
+        read=partial(upcount.UpCountDataset, name=name),
+        labels=lambda root, split, fold: upcount.upcount_labels(root, split, name),
         split_source=_split_file,
         parse_stem=upcount.parse_stem,
-        stats=DATASET_STATS["upcount"],
         tracking="mot",
+        **spec,
+    )
+
+
+register(
+    _upcount_layout(
+        "upcount",
+        "UP-COUNT",
+        missing_root=upcount.missing_root_message,
+        stats=DATASET_STATS["upcount"],
     )
 )
 register(
@@ -241,7 +213,7 @@ register(
         name="dronecrowd",
         title="DroneCrowd",
         splits=dronecrowd.SPLITS,
-        read=_read_dronecrowd,
+        read=dronecrowd.DroneCrowdDataset,
         labels=dronecrowd.dronecrowd_labels,
         missing_root=dronecrowd.missing_root_message,
         split_source=lambda root, split, fold: f"DroneCrowd at {root} (data.fold={fold})",
@@ -252,19 +224,13 @@ register(
     )
 )
 register(
-    DatasetSpec(
-        name="synthetic",
-        title="the synthetic set",
-        splits=_UPCOUNT_SPLITS,
-        read=_read_upcount("synthetic"),
-        labels=lambda root, split, fold: upcount.upcount_labels(root, split, "synthetic"),
+    _upcount_layout(
+        "synthetic",
+        "the synthetic set",
         missing_root=_synthetic_missing,
-        split_source=_split_file,
-        parse_stem=upcount.parse_stem,
         stats_of=_synthetic_stats,
         prepare=_synthetic_prepare,
         test_split=_synthetic_test_split,
-        tracking="mot",
     )
 )
 register(
@@ -272,7 +238,7 @@ register(
         name="points_csv",
         title="points_csv",
         splits=points_csv.SPLITS,
-        read=_read_points_csv,
+        read=points_csv.PointsCsvDataset,
         labels=lambda root, split, fold: points_csv.points_csv_labels(root, split),
         missing_root=points_csv.missing_root_message,
         split_source=lambda root, split, fold: (

@@ -9,12 +9,17 @@ Layout::
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
-from dotloc.data.frames import FrameDataset, FrameLabels, FrameRecord, number_sequences
+import numpy as np
+
+from dotloc.data.frames import FrameLabels, FrameRecord, number_sequences
 from dotloc.data.images import IMAGE_SUFFIXES
-from dotloc.data.issues import IssueLog, warn
+from dotloc.data.issues import warn
 from dotloc.data.labels import parse_number, read_points
+from dotloc.data.split_dataset import ReadOptions, SplitDataset
 from dotloc.errors import ConfigError, DataError
 
 SPLITS = ("train", "val", "test")
@@ -168,7 +173,7 @@ def upcount_labels(root: str | Path, split: str, name: str = "upcount") -> list[
             raise DataError(
                 f"{split_file}, line {number}: sequence {sequence!r} has no label folder {folder}."
             )
-        files = sorted(folder.glob("*.txt"))
+        files = label_files(folder)
         if not files:
             raise DataError(
                 f"{split_file}, line {number}: label folder {folder} holds no .txt label files."
@@ -179,6 +184,39 @@ def upcount_labels(root: str | Path, split: str, name: str = "upcount") -> list[
     if not frames:
         raise DataError(f"{split_file} lists no sequences; nothing to evaluate.")
     return frames
+
+
+def label_files(folder: Path) -> list[Path]:
+    """The label files of one sequence's folder ``labels/<seq>/``, sorted by name."""
+    return sorted(folder.glob("*.txt"))
+
+
+def read_label_tree(
+    labels_dir: str | Path, sequences: Iterable[str] | None = None
+) -> dict[str, np.ndarray]:
+    """Ground truth of a label tree ``<labels_dir>/<seq>/<stem>.txt`` as stem -> points, each
+    file read by :func:`~dotloc.data.labels.read_points` as the readers above read it.
+
+    ``sequences``: the sequence folders to read (default: every folder, sorted).
+
+    Raises:
+        DataError: ``labels_dir`` or a sequence's folder is missing, or a label file is
+            malformed (the message names it).
+    """
+    labels_dir = Path(labels_dir)
+    if not labels_dir.is_dir():
+        raise DataError(f"{labels_dir}: label directory not found.")
+    folders = (
+        [labels_dir / s for s in sequences]
+        if sequences is not None
+        else sorted(p for p in labels_dir.iterdir() if p.is_dir())
+    )
+    out: dict[str, np.ndarray] = {}
+    for folder in folders:
+        if not folder.is_dir():
+            raise DataError(f"{folder}: sequence label folder not found.")
+        out.update((path.stem, read_points(path)) for path in label_files(folder))
+    return out
 
 
 def report_problems(problems: list[str], on_error: str, what: str) -> None:
@@ -197,38 +235,27 @@ def report_problems(problems: list[str], on_error: str, what: str) -> None:
     )
 
 
-class UpCountDataset(FrameDataset):
+class UpCountDataset(SplitDataset):
     """One UP-COUNT split as raw samples (see :mod:`dotloc.data.frames`); altitude from names.
 
     Args:
-        root, split, on_error: as :func:`upcount_records`.
-        frame_size, on_size_mismatch: as :class:`~dotloc.data.frames.FrameDataset`
-            (UP-COUNT frames are 3840 x 2160).
-        max_samples: keep only the first ``max_samples`` frames (tests, smoke runs).
-        issues: shared counters of clipped points.
+        root, split: as :func:`upcount_records`.
+        options: how to read it (:class:`~dotloc.data.split_dataset.ReadOptions`: ``on_error``
+            as :func:`upcount_records` takes it, ``every_nth``, ``max_samples``, ``frame_size``
+            (UP-COUNT frames are 3840 x 2160), ``on_size_mismatch``, ``issues``).
         name: dataset name for messages (``synthetic`` reads this layout too).
-        every_nth: keep every n-th frame of the sorted list.
+        fields: fields of ``options`` set by name (``every_nth=3``, ``on_error="skip"``).
     """
 
     def __init__(
         self,
         root: str | Path,
         split: str,
-        frame_size: tuple[int, int] | None = None,
-        on_size_mismatch: str = "raise",
-        on_error: str = "raise",
-        max_samples: int | None = None,
-        issues: IssueLog | None = None,
+        options: ReadOptions | None = None,
+        *,
         name: str = "upcount",
-        every_nth: int = 1,
+        **fields: Any,
     ) -> None:
-        if not isinstance(every_nth, int) or every_nth < 1:
-            raise ConfigError(f"data.train_every_nth: got {every_nth!r}; use an integer >= 1")
-        records = upcount_records(root, split, on_error)[::every_nth]
-        if max_samples is not None:
-            records = records[: int(max_samples)]
-        if every_nth > 1 or max_samples is not None:
-            records = number_sequences(records)
-        super().__init__(
-            records, read_points, f"{name}/{split}", frame_size, on_size_mismatch, issues
-        )
+        read = ReadOptions.of(options, fields)
+        records = upcount_records(root, split, read.on_error)
+        super().__init__(records, read_points, f"{name}/{split}", read)

@@ -154,22 +154,16 @@ def evaluate_model(
 
 
 def evaluate_checkpoint(
-    ckpt: str | os.PathLike,
-    data: Mapping[str, Any],
-    split: str = "test",
-    *,
-    device: str = "auto",
-    inference: InferenceOptions | None = None,
-    scoring: ScoringOptions | None = None,
-    progress: bool = True,
-    info: Mapping[str, Any] | None = None,
+    ckpt: str | os.PathLike, data: Mapping[str, Any], split: str = "test", *,
+    device: str = "auto", **options: Any,
 ) -> EvaluationResult:
     """Evaluate a dotloc checkpoint (from training or ``src/convert.py``) on ``split`` of ``data``
-    (:func:`evaluate_model`), on ``device`` (auto: CUDA when available).
+    with :func:`evaluate_model`, on ``device`` (auto: CUDA when available).
 
-    Extraction options left None in ``inference`` come from the checkpoint.
+    ``options``: :func:`evaluate_model`'s keywords (``inference``, ``scoring``, ``progress``,
+    ``info``). Extraction options left None in ``inference`` come from the checkpoint.
     """
-    inference = inference or InferenceOptions()
+    inference = options.pop("inference", None) or InferenceOptions()
     model, hparams = load_model(ckpt)
     target = resolve_device(device)
     model = model.to(target).eval()
@@ -178,16 +172,15 @@ def evaluate_checkpoint(
         "ckpt": str(ckpt),
         "model": {k: model.config.get(k) for k in ("encoder", "stem", "factor", "readout")},
         "device": str(target),
-        **dict(info or {}),
+        **dict(options.pop("info", None) or {}),
     }
     return evaluate_model(
         model,
         data,
         split,
         inference=inference.resolved(hparams, source=str(ckpt)),
-        scoring=scoring,
-        progress=progress,
         info=run_info,
+        **options,
     )
 
 

@@ -2,19 +2,22 @@
 
 A prediction file holds one ``x y confidence`` row per point (whitespace separated floats,
 original frame pixels); an image without detections has an empty file. A label file holds
-``x y`` rows (UP-COUNT layout ``labels/<seq>/<stem>.txt``). Readers accept blank lines and
-``#`` comments; anything else malformed (wrong number of columns, non-numeric text, NaN / inf,
+``x y`` rows. Both readers here accept blank lines and ``#`` comments; anything else malformed (wrong number of columns, non-numeric text, NaN / inf,
 undecodable bytes) raises :class:`~dotloc.errors.DataError` naming the file and line. Numbers
 are read strictly (:func:`dotloc.data.labels.parse_number`): Python's ``float`` would take
 ``2_3_5.06`` as 235.06, ``1e999`` as inf and non-ASCII digits, all refused here. Label rows
 that repeat a pixel are kept (the toolkit counts them) with a warning naming the file.
+
+An UP-COUNT label tree ``labels/<seq>/<stem>.txt`` is read by the UP-COUNT reader alone
+(:func:`dotloc.data.upcount.read_label_tree`, re-exported here), as training and evaluation
+read it.
 """
 
 from __future__ import annotations
 
 import os
 import warnings
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
@@ -23,6 +26,7 @@ import numpy as np
 
 from dotloc.data.labels import parse_number, warn_duplicates
 from dotloc.data.registry import parse_frame_name
+from dotloc.data.upcount import read_label_tree
 from dotloc.errors import ConfigError, DataError
 from dotloc.evaluation.frames import Frame, Key
 
@@ -31,7 +35,7 @@ Missing = Literal["error", "empty", "skip"]
 MISSING_POLICIES = ("error", "empty", "skip")
 PREDICTION_SUFFIX = "_loc.txt"
 
-__all__ = [  # parse_frame_name is the data registry's, re-exported for load_frames' callers
+__all__ = [  # parse_frame_name and read_label_tree are the data readers', re-exported here
     "MISSING_POLICIES",
     "PREDICTION_SUFFIX",
     "LoadReport",
@@ -61,6 +65,7 @@ def read_point_file(
         raise DataError(f"{path}: file not found.") from None
     except OSError as exc:
         raise DataError(f"{path}: cannot be read ({exc}).") from None
+    raw = raw.removeprefix(b"\xef\xbb\xbf")  # a UTF-8 BOM, as label and split files allow
     rows: list[list[float]] = []
     lines: list[int] = []
     for lineno, line_bytes in enumerate(raw.split(b"\n"), start=1):
@@ -73,7 +78,7 @@ def read_point_file(
         text = line.split("#", 1)[0].strip()
         if not text:
             continue
-        fields = text.split()
+        fields = text.replace(",", " ").split()  # commas separate as in label files
         if len(fields) != columns:
             raise DataError(
                 f"{path}:{lineno}: expected {columns} columns, got {len(fields)} in {line.strip()!r}."
@@ -201,24 +206,3 @@ def load_frames(
     )
     report.n_frames = len(frames)
     return frames, report
-
-
-def read_label_tree(
-    labels_dir: PathLike, sequences: Iterable[str] | None = None
-) -> dict[str, np.ndarray]:
-    """Ground truth of an UP-COUNT label tree ``<labels_dir>/<seq>/<stem>.txt`` as stem -> points."""
-    labels_dir = Path(labels_dir)
-    if not labels_dir.is_dir():
-        raise DataError(f"{labels_dir}: label directory not found.")
-    seq_dirs = (
-        [labels_dir / s for s in sequences]
-        if sequences is not None
-        else sorted(p for p in labels_dir.iterdir() if p.is_dir())
-    )
-    out: dict[str, np.ndarray] = {}
-    for d in seq_dirs:
-        if not d.is_dir():
-            raise DataError(f"{d}: sequence label folder not found.")
-        for path in sorted(d.glob("*.txt")):
-            out[path.stem] = read_label_file(path)
-    return out
