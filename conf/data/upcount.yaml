@@ -14,7 +14,9 @@ std: null
 normalize_on_device: false   # true: uint8 batches, normalised on the GPU after transfer
 batch_size: 8
 eval_batch_size: null        # null: batch_size
-num_workers: 8
+num_workers: auto            # auto: the cores less one (shared by the DDP processes), at most 12
+pin_memory: null             # null: when CUDA is available
+prefetch_factor: 2           # batches each worker prepares ahead
 train_every_nth: 1
 fold: null
 on_error: raise              # raise | skip (unreadable samples skipped with a warning, counted)

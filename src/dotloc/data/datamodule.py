@@ -9,6 +9,7 @@ Validation, test and prediction: reader -> pad / resize -> normalise. Batches ar
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -31,7 +32,23 @@ from dotloc.data.registry import DATASETS, DatasetSpec, ReadOptions, get_dataset
 from dotloc.data.seeding import EpochSampler
 from dotloc.errors import ConfigError, DataError
 
-__all__ = ["DATASETS", "DotDataModule"]
+__all__ = ["DATASETS", "DotDataModule", "auto_workers"]
+
+#: ``num_workers: auto`` takes at most this many loader workers per training process.
+MAX_AUTO_WORKERS = 12
+
+
+def auto_workers(cores: int | None = None, processes: int | None = None) -> int:
+    """Loader workers for ``num_workers: auto``: the cores this process may use (its CPU
+    affinity), shared by the ``processes`` training processes of the node (``LOCAL_WORLD_SIZE``,
+    1 outside DDP), one core each left to the training process, at most
+    :data:`MAX_AUTO_WORKERS`."""
+    if cores is None:
+        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    if processes is None:
+        processes = int(os.environ.get("LOCAL_WORLD_SIZE", "1") or 1)
+    per_process = int(cores or 1) // max(1, int(processes))
+    return max(0, min(MAX_AUTO_WORKERS, per_process - 1))
 _STAGE_SPLITS = {
     "fit": ("train", "val"),
     "validate": ("val",),
@@ -69,7 +86,11 @@ class DotDataModule(LightningDataModule):
         image_size: network input (w, h), e.g. (3840, 2176).
         mask_size: target mask (w, h), e.g. (960, 544); ``image_size / mask_size`` is the factor.
         batch_size: training batch size; ``eval_batch_size`` for the other loaders (default same).
-        num_workers: loader processes (persistent when > 0); pin_memory when CUDA is available.
+        num_workers: loader processes (persistent when > 0), or ``auto`` (:func:`auto_workers`:
+            the process's cores less one, shared under DDP, at most 12).
+        pin_memory: page-locked batches for faster copies to the GPU; None: when CUDA is
+            available.
+        prefetch_factor: batches each worker prepares ahead (with workers only).
         augment: :class:`~dotloc.data.augment.AugmentConfig` fields.
         mosaic: :class:`~dotloc.data.mosaic.MosaicConfig` fields (``p``, ``split_range``).
         fold: DroneCrowd: the authors' fold 0..4, or None for the official split.
@@ -99,7 +120,7 @@ class DotDataModule(LightningDataModule):
         image_size: Sequence[int],
         mask_size: Sequence[int],
         batch_size: int = 8,
-        num_workers: int = 4,
+        num_workers: int | str = 4,
         augment: Mapping[str, Any] | None = None,
         mosaic: Mapping[str, Any] | None = None,
         fold: int | None = None,
@@ -118,6 +139,8 @@ class DotDataModule(LightningDataModule):
         drop_last: bool = True,
         train_crop: Sequence[int] | None = None,
         test_styles: str = "in_style",
+        pin_memory: bool | None = None,
+        prefetch_factor: int = 2,
     ) -> None:
         super().__init__()
         spec = get_dataset(dataset)  # raises a ConfigError naming the known datasets
@@ -153,7 +176,13 @@ class DotDataModule(LightningDataModule):
         self._factor = int(fx)
         self.batch_size = int(batch_size)
         self.eval_batch_size = int(eval_batch_size or batch_size)
-        self.num_workers = int(num_workers)
+        self.num_workers = _workers(num_workers)
+        if pin_memory not in (None, True, False):
+            raise ConfigError(f"data.pin_memory: true, false or null, got {pin_memory!r}")
+        self.pin_memory = torch.cuda.is_available() if pin_memory is None else pin_memory
+        if isinstance(prefetch_factor, bool) or not isinstance(prefetch_factor, int) or prefetch_factor < 1:
+            raise ConfigError(f"data.prefetch_factor: an integer >= 1, got {prefetch_factor!r}")
+        self.prefetch_factor = prefetch_factor
         self.augment_config = AugmentConfig.from_mapping(augment)
         self.train_crop = _pair(train_crop, "train_crop") if train_crop else None
         self.mosaic_config = MosaicConfig.from_mapping(mosaic)
@@ -344,7 +373,8 @@ class DotDataModule(LightningDataModule):
             drop_last=split == "train" and self.drop_last and len(dataset) > batch_size,
             num_workers=self.num_workers,
             persistent_workers=self.num_workers > 0,
-            pin_memory=torch.cuda.is_available(),
+            prefetch_factor=self.prefetch_factor if self.num_workers > 0 else None,
+            pin_memory=self.pin_memory,
             collate_fn=collate_samples,
         )
 
@@ -406,6 +436,15 @@ class DotDataModule(LightningDataModule):
     def issue_counts(self) -> dict[str, dict[str, int]]:
         """Per split: points clipped, label files with clipped points, samples skipped so far."""
         return {split: dataset.issues.counts() for split, dataset in self.datasets.items()}
+
+
+def _workers(value: int | str) -> int:
+    """``data.num_workers`` checked: an integer >= 0, or ``auto``."""
+    if value == "auto":
+        return auto_workers()
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise ConfigError(f"data.num_workers: an integer >= 0 or auto, got {value!r}")
+    return value
 
 
 def _test_styles(dataset: str, test_styles: str) -> str:

@@ -22,12 +22,21 @@ from dotloc.training.optim import build_optimizer, build_scheduler
 NONFINITE = ("raise", "skip")
 
 
+def _flag(value: Any, option: str) -> bool:
+    if not isinstance(value, bool):
+        raise ConfigError(f"{option}: must be true or false, got {value!r}")
+    return value
+
+
 class DotModule(L.LightningModule):
     """Dot localisation, trained the way the authors trained it.
 
     Args:
         model: :func:`dotloc.build_model` arguments (``encoder``, ``stem``, ``factor``,
-            ``encoder_weights``, options such as ``decoder_attention``).
+            ``encoder_weights``, options such as ``decoder_attention``), and two ways to run
+            it that change no result: ``channels_last`` (weights and input batches in NHWC
+            memory order, faster convolutions on tensor cores) and ``compile``
+            (``torch.compile`` of the network, in place: checkpoints keep their keys).
         loss: ``name`` (``pdl`` or ``mse``) and the loss's options.
         optimizer: ``name``, ``lr``, ``weight_decay``.
         scheduler: ``name`` (``cosine_epoch``, the authors' schedule, ``warmup_cosine`` or
@@ -64,8 +73,14 @@ class DotModule(L.LightningModule):
         loss_name = loss.pop("name")
         model = dict(model)
         weights = model.pop("encoder_weights", None)
+        self.channels_last = _flag(model.pop("channels_last", False), "model.channels_last")
+        compile_network = _flag(model.pop("compile", False), "model.compile")
         model.setdefault("readout", loss_readout(loss_name))
         self.network = build_model(encoder_weights=weights, **model)
+        if self.channels_last:
+            self.network = self.network.to(memory_format=torch.channels_last)
+        if compile_network:
+            self.network.compile()
         self.network.set_normalization(normalization["mean"], normalization["std"])
         targets = dict(targets or {})
         self.target_options = targets
@@ -127,7 +142,10 @@ class DotModule(L.LightningModule):
         )
 
     def compute_loss(self, batch: dict[str, Any]) -> tuple[dict[str, torch.Tensor], list[torch.Tensor]]:
-        outputs = self.network(batch["image"])
+        images = batch["image"]
+        if self.channels_last:
+            images = images.contiguous(memory_format=torch.channels_last)
+        outputs = self.network(images)
         target = self.targets(batch, outputs)
         losses = self.loss_fn(outputs, target, batch["points"], epoch=self.current_epoch)
         return losses, outputs
