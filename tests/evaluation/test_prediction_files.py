@@ -56,7 +56,7 @@ def test_blank_lines_comments_and_crlf_are_accepted(tmp_path: Path) -> None:
         ("1 2 0.5\n\n3 nan 0.1\n", 3, "NaN or inf"),
         ("1 2 inf\n", 1, "NaN or inf"),
         ("1 2 high\n", 1, "non-numeric"),
-        ("1,2,0.5\n", 1, "expected 3 columns, got 1"),
+        ("1,2\n", 1, "expected 3 columns, got 2"),
     ],
 )
 def test_malformed_rows_name_file_and_line(

@@ -157,7 +157,7 @@ def test_prediction_rows_give_exactly_their_values_or_the_first_bad_line(
     path.write_text("\n".join(text_lines))
     expected, bad = [], None
     for number, line in enumerate(text_lines, start=1):
-        fields = line.split("#", 1)[0].split()
+        fields = line.split("#", 1)[0].replace(",", " ").split()  # commas separate, as in labels
         if not fields:
             continue
         values = [_plain_number(f) for f in fields]

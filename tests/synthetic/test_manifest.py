@@ -64,12 +64,18 @@ def test_ensure_generates_once_then_reuses(one_root, tmp_path, monkeypatch):
     assert ensure_synthetic(root, dict(ONE), progress=False) == root  # a mapping works too
 
 
-def test_ensure_regenerates_when_a_parameter_changes(one_root, tmp_path):
+def test_a_set_of_other_options_is_refused_naming_them_or_regenerated_on_request(
+    one_root, tmp_path
+):
     config = SyntheticConfig(**ONE)
     root = _copy(one_root, tmp_path)
     changed = dataclasses.replace(config, jpeg_quality=70)
     assert not is_current(root, changed)
-    ensure_synthetic(root, changed, workers=1, progress=False)
+    with pytest.raises(DataError, match=r"made with other options \(jpeg_quality: 92 here, 70 "
+                       r"requested\).*\+data.synthetic.regenerate=true"):
+        ensure_synthetic(root, changed, workers=1, progress=False)
+    assert is_current(root, config)  # kept as it was
+    ensure_synthetic(root, {**ONE, "jpeg_quality": 70, "regenerate": True}, workers=1, progress=False)
     assert read_manifest(root)["params"]["jpeg_quality"] == 70
     assert is_current(root, changed) and not is_current(root, config)
 

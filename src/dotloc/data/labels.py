@@ -109,7 +109,7 @@ def read_points(path: str | Path) -> np.ndarray:
     """
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")  # a BOM is dropped, as in split files
     except FileNotFoundError:
         raise DataError(f"label file not found: {path}") from None
     except (OSError, UnicodeDecodeError) as error:

@@ -2,9 +2,9 @@
 
 A prediction file holds one ``x y confidence`` row per point (whitespace separated floats,
 original frame pixels); an image without detections has an empty file. A label file holds
-``x y`` rows. Both readers here accept blank lines and ``#`` comments; anything else malformed (wrong number of columns, non-numeric text, NaN / inf,
-undecodable bytes) raises :class:`~dotloc.errors.DataError` naming the file and line. Numbers
-are read strictly (:func:`dotloc.data.labels.parse_number`): Python's ``float`` would take
+``x y`` rows. Both readers here accept blank lines and ``#`` comments; anything else
+malformed (wrong number of columns, non-numeric text, NaN / inf, undecodable bytes) raises
+:class:`~dotloc.errors.DataError` naming the file and line. Numbers are read strictly (:func:`dotloc.data.labels.parse_number`): Python's ``float`` would take
 ``2_3_5.06`` as 235.06, ``1e999`` as inf and non-ASCII digits, all refused here. Label rows
 that repeat a pixel are kept (the toolkit counts them) with a warning naming the file.
 

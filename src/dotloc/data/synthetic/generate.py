@@ -41,6 +41,7 @@ from dotloc.data.synthetic.manifest import (
     MANIFEST,
     MARKER,
     config_hash,
+    differences,
     is_current,
     write_manifest,
 )
@@ -192,16 +193,24 @@ def _check_ours(root: Path) -> None:
 
 
 @contextlib.contextmanager
-def _locked(root: Path):
-    """Hold an exclusive lock on ``root`` (POSIX; a no-op elsewhere)."""
+def _locked(root: Path, wait: bool = True):
+    """Hold an exclusive lock on ``root`` (POSIX; a no-op elsewhere). With ``wait`` false, a
+    lock held by another process (one reading the complete set there) is a DataError at once."""
     root.mkdir(parents=True, exist_ok=True)
     try:
         import fcntl
     except ImportError:  # pragma: no cover - Windows
         yield
         return
-    with open(root / LOCK, "w") as handle:
-        fcntl.flock(handle, fcntl.LOCK_EX)
+    with open(root / LOCK, "a") as handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
+        except BlockingIOError:
+            raise DataError(
+                f"{root}: another process is reading this synthetic set (a training or an "
+                f"evaluation), so it is not replaced now. Wait for it to end, or generate the "
+                f"new set into another folder (paths.data_dir=...)."
+            ) from None
         try:
             yield
         finally:
@@ -223,7 +232,8 @@ def generate_synthetic(
     config = config or SyntheticConfig()
     root = Path(root)
     _check_ours(root)
-    with _locked(root):
+    _release_reading(root)
+    with _locked(root, wait=False):
         return _generate_locked(root, config, workers, progress)
 
 
@@ -290,23 +300,75 @@ def ensure_synthetic(
     workers: int | None = 0,
     progress: bool = True,
     force: bool = False,
+    regenerate: bool = False,
 ) -> Path:
-    """Return ``root`` holding the set of ``config``, generating it first when missing or stale.
+    """Return ``root`` holding the set of ``config``, generating it first when missing.
 
     A set is reused when its manifest's hash matches ``config`` and all its files are there; an
-    interrupted generation (no manifest yet, or the marker left) is redone. ``config`` may be a
-    :class:`SyntheticConfig` or a mapping of its fields (e.g. a Hydra node). Call it from one
-    process (e.g. a LightningDataModule's ``prepare_data``); a file lock guards concurrent calls.
+    interrupted generation (no manifest yet, or the marker left) is redone. A complete set made
+    with other options (or by another generator version) is never replaced behind the user's
+    back: it is refused with the differences named, unless ``regenerate`` (or ``force``; a
+    mapping ``config`` may hold ``regenerate: true``, as ``+data.synthetic.regenerate=true``
+    gives), and even then not while another process reads it. ``config`` may be a
+    :class:`SyntheticConfig` or a mapping of its fields (e.g. a Hydra node). Every process that
+    uses the set holds a shared lock on it until it exits; generation takes it exclusively.
+
+    Raises:
+        DataError: a set of other options is there, or another process reads the set.
     """
     if config is None:
         config = SyntheticConfig()
     elif not isinstance(config, SyntheticConfig):
-        config = SyntheticConfig.from_mapping(config)
+        values = dict(config)
+        regenerate = bool(values.pop("regenerate", False)) or regenerate
+        config = SyntheticConfig.from_mapping(values)
     root = Path(root)
+    replace = force or regenerate
     if not force and is_current(root, config):
-        return root
+        return _reading(root)
+    found = differences(root, config)
+    if found and not replace:
+        raise DataError(
+            f"{root} holds a synthetic set made with other options ({'; '.join(found[:6])}"
+            f"{'; ...' if len(found) > 6 else ''}). It is kept as it is (a training or evaluation "
+            f"reading it would break if it were replaced): point paths.data_dir (or data.root) at "
+            f"another folder for this set, or add +data.synthetic.regenerate=true "
+            f"(make_synthetic.py --force) to replace it."
+        )
     _check_ours(root)
-    with _locked(root):
+    _release_reading(root)  # this process's own shared lock must not block its regeneration
+    with _locked(root, wait=not (root / MANIFEST).is_file() or (root / MARKER).exists()):
         if not force and is_current(root, config):  # another process made it while we waited
-            return root
-        return _generate_locked(root, config, workers, progress)
+            return _reading(root)
+        _generate_locked(root, config, workers, progress)
+    return _reading(root)
+
+
+#: root -> the open lock file through which this process holds a shared lock on the set.
+_READERS: dict[Path, Any] = {}
+
+
+def _reading(root: Path) -> Path:
+    """Hold a shared lock on ``root`` for the rest of the process (once per root): a process
+    regenerating the set then waits for no one and is refused instead."""
+    key = root.resolve()
+    if key in _READERS:
+        return root
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - Windows
+        return root
+    handle = open(root / LOCK, "a")  # noqa: SIM115 - held open until the process ends
+    try:
+        fcntl.flock(handle, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except BlockingIOError:  # being regenerated right now: do not wait, the caller reads it
+        handle.close()
+        return root
+    _READERS[key] = handle
+    return root
+
+
+def _release_reading(root: Path) -> None:
+    handle = _READERS.pop(root.resolve(), None)
+    if handle is not None:
+        handle.close()

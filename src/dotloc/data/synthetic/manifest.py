@@ -101,3 +101,29 @@ def is_current(root: str | os.PathLike, config: SyntheticConfig) -> bool:
         if not folder.is_dir() or sum(1 for p in folder.rglob("*" + ext)) != expected:
             return False
     return all((root / f"{s}.txt").is_file() for s in manifest.get("splits", {}))
+
+
+def differences(root: str | os.PathLike, config: SyntheticConfig) -> list[str]:
+    """How the complete set in ``root`` differs from ``config``: one ``option: X here, Y
+    requested`` per parameter (and the generator version); [] when it matches or when there is
+    no complete set there to compare (missing, interrupted, unreadable)."""
+    root = Path(root)
+    if (root / MARKER).exists() or not (root / MANIFEST).is_file():
+        return []
+    try:
+        manifest = read_manifest(root)
+    except DataError:
+        return []
+    found: list[str] = []
+    if manifest.get("version") != GENERATOR_VERSION:
+        found.append(
+            f"generator version: {manifest.get('version')} here, {GENERATOR_VERSION} in this dotloc"
+        )
+    here = manifest.get("params") if isinstance(manifest.get("params"), dict) else {}
+    wanted = config.params()
+    for key in sorted(set(here) | set(wanted)):
+        if here.get(key) != wanted.get(key):
+            found.append(f"{key}: {here.get(key)!r} here, {wanted.get(key)!r} requested")
+    if not found and manifest.get("hash") != config_hash(config):
+        found.append("the parameters' hash")
+    return found
