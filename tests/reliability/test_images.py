@@ -74,7 +74,46 @@ def tiff_bomb(width: int, height: int) -> bytes:
     return bytes(data)
 
 
-BOMBS = {"png": png_bomb, "jpg": jpeg_bomb, "bmp": bmp_bomb, "tif": tiff_bomb}
+def webp_bomb(width: int, height: int, kind: str = "VP8X") -> bytes:
+    """A 1 x 1 WebP whose first chunk (``VP8X``: extended, ``VP8L``: lossless, ``VP8 ``:
+    lossy) is patched to declare ``width`` x ``height``."""
+    buffer = io.BytesIO()
+    options = {"VP8X": {"exif": b"Exif\x00\x00II*\x00\x08\x00\x00\x00\x00\x00"},
+               "VP8L": {"lossless": True}, "VP8 ": {}}[kind]
+    Image.new("RGB", (1, 1)).save(buffer, format="WEBP", **options)
+    data = bytearray(buffer.getvalue())
+    assert data[12:16] == kind.encode()
+    if kind == "VP8X":
+        data[24:27] = (width - 1).to_bytes(3, "little")
+        data[27:30] = (height - 1).to_bytes(3, "little")
+    elif kind == "VP8L":
+        bits = int.from_bytes(data[21:25], "little") & ~((1 << 28) - 1)
+        data[21:25] = (bits | (width - 1) | (height - 1) << 14).to_bytes(4, "little")
+    else:
+        struct.pack_into("<HH", data, 26, width, height)
+    return bytes(data)
+
+
+BOMBS = {"png": png_bomb, "jpg": jpeg_bomb, "bmp": bmp_bomb, "tif": tiff_bomb, "webp": webp_bomb}
+
+
+@pytest.mark.parametrize(
+    ("name", "data", "declared"),
+    [
+        ("lossy.webp", lambda: webp_bomb(16000, 12000, "VP8 "), "16000x12000"),
+        ("lossless.webp", lambda: webp_bomb(16000, 12000, "VP8L"), "16000x12000"),
+        ("huge.webp", lambda: webp_bomb(90000, 90000), "90000x90000"),
+        ("huge.tif", lambda: tiff_bomb(90000, 90000), "90000x90000"),
+    ],
+)
+def test_webp_and_tiff_bombs_are_refused_with_their_true_declared_size(
+    tmp_path, name, data, declared
+) -> None:
+    """Beyond Pillow's own limit too: the size comes from the file's header, not Pillow."""
+    path = tmp_path / name
+    path.write_bytes(data())
+    with pytest.raises(DataError, match=rf"declares {declared} pixels"):
+        read_image(path)
 
 
 @pytest.mark.parametrize("fmt", sorted(BOMBS))

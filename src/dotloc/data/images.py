@@ -145,10 +145,57 @@ def _header(data: bytes) -> tuple[tuple[int, int] | None, int]:
         elif data.startswith(_JPEG_START):
             size, exif = _jpeg_header(data)
         else:
-            return _pillow_header(data)
+            return _other_header(data)
     except (struct.error, IndexError, ValueError):
         return size, 1  # a damaged header: the decoder says what is wrong
     return size, _orientation(exif)
+
+
+def _other_header(data: bytes) -> tuple[tuple[int, int] | None, int]:
+    """WebP and TIFF: the size read from the file's own header (the true one, also beyond
+    Pillow's limit), the orientation from Pillow's header read; other formats: Pillow's."""
+    try:
+        own = _webp_size(data) or _tiff_size(data)
+    except (struct.error, IndexError, ValueError):
+        own = None
+    from PIL import Image
+
+    if own is not None and own[0] * own[1] > int(Image.MAX_IMAGE_PIXELS or 0):
+        return own, 1  # Pillow would refuse it with its own limit, not the declared size
+    size, orientation = _pillow_header(data)
+    return own or size, orientation
+
+
+def _webp_size(data: bytes) -> tuple[int, int] | None:
+    """(width, height) from a WebP file's first chunk (VP8, VP8L or VP8X), None if no WebP."""
+    if len(data) < 30 or data[:4] != b"RIFF" or data[8:12] != b"WEBP":
+        return None
+    kind = data[12:16]
+    if kind == b"VP8X":  # canvas size minus one, 24-bit little-endian
+        return (int.from_bytes(data[24:27], "little") + 1, int.from_bytes(data[27:30], "little") + 1)
+    if kind == b"VP8L" and data[20] == 0x2F:  # 14-bit width and height minus one
+        bits = int.from_bytes(data[21:25], "little")
+        return ((bits & 0x3FFF) + 1, ((bits >> 14) & 0x3FFF) + 1)
+    if kind == b"VP8 " and data[23:26] == b"\x9d\x01\x2a":  # key frame: 14-bit sizes
+        width, height = struct.unpack_from("<HH", data, 26)
+        return (width & 0x3FFF, height & 0x3FFF)
+    return None
+
+
+def _tiff_size(data: bytes) -> tuple[int, int] | None:
+    """(width, height) from a TIFF file's first image directory, None if no TIFF."""
+    order = {b"II*\x00": "<", b"MM\x00*": ">"}.get(data[:4])
+    if order is None:
+        return None
+    (offset,) = struct.unpack_from(order + "I", data, 4)
+    (count,) = struct.unpack_from(order + "H", data, offset)
+    found: dict[int, int] = {}
+    for i in range(count):
+        tag, kind, _, value = struct.unpack_from(order + "HHI4s", data, offset + 2 + 12 * i)
+        if tag in (256, 257):  # ImageWidth, ImageLength: SHORT or LONG
+            code = "H" if kind == 3 else "I"
+            found[tag] = struct.unpack_from(order + code, value)[0]
+    return (found[256], found[257]) if 256 in found and 257 in found else None
 
 
 def _png_header(data: bytes) -> tuple[tuple[int, int] | None, bytes | None]:
