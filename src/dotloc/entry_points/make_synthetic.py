@@ -16,6 +16,9 @@ training reaches the same fields through Hydra as ``data.synthetic.*``::
     # a video of people crossing the centre line, with tracks and crossings CSVs
     python src/make_synthetic.py --video outputs/crossing.mp4 --video-frames 60
 
+    # a flight as a drone records it: flight.mp4 and its DJI-style telemetry flight.SRT
+    python src/make_synthetic.py --flight-video data/flight.mp4 --flight-frames 30
+
 Generation is deterministic for a config; ``--workers`` only changes the speed.
 """
 
@@ -34,6 +37,8 @@ from dotloc.data.synthetic import (
     render_video,
     write_video,
 )
+from dotloc.data.synthetic.flight_video import render_flight_video
+from dotloc.data.synthetic.flights import flight_config
 from dotloc.data.synthetic.preview import make_preview
 from dotloc.errors import DotlocError
 
@@ -68,6 +73,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--video", metavar="MP4", help="write a line-crossing video with tracks CSVs"
     )
     parser.add_argument("--video-frames", type=int, default=60)
+    parser.add_argument(
+        "--flight-video", metavar="MP4", help="write a flight as an mp4 with its DJI-style .SRT"
+    )
+    parser.add_argument("--flight-frames", type=int, default=30, help="frames (1 s apart)")
+    parser.add_argument("--flight-fps", type=float, default=1.0, help="the video's frame rate")
     parser.add_argument("--video-altitude", type=float, default=50.0)
     parser.add_argument(
         "--video-crossing", type=int, default=12, help="people crossing the centre line"
@@ -92,9 +102,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status."""
     args = build_parser().parse_args(argv)
-    if not (args.root or args.preview or args.video):
+    if not (args.root or args.preview or args.video or args.flight_video):
         build_parser().print_usage()
-        print("make_synthetic.py: give --root, --preview or --video", file=sys.stderr)
+        print("make_synthetic.py: give --root, --preview, --video or --flight-video", file=sys.stderr)
         return 2
     try:
         values = {f.name: getattr(args, f.name) for f in dataclasses.fields(SyntheticConfig)}
@@ -128,11 +138,15 @@ def main(argv: list[str] | None = None) -> int:
             )
             paths = write_video(video, args.video)
             print("wrote " + ", ".join(str(p) for p in paths))
+        if args.flight_video:
+            flight = flight_config(1, seed=config.seed, preset=config.preset)
+            paths = render_flight_video(flight, 1, args.flight_frames, args.flight_video, args.flight_fps)
+            print("wrote " + ", ".join(str(p) for p in paths))
     except DotlocError as err:  # bad input: status 2, as every dotloc program
         print(f"make_synthetic.py: {err}", file=sys.stderr)
         return 2
     except OSError as err:  # the user's path: unwritable, full, a file where a folder goes
-        where = err.filename or args.root or args.preview or args.video
+        where = err.filename or args.root or args.preview or args.video or args.flight_video
         print(
             f"make_synthetic.py: cannot write {where}: {err.strerror or err}. Give a folder you "
             f"can write to, on a disk with free space.",
