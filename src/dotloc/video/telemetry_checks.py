@@ -12,13 +12,15 @@ header declares is converted and trusted; see :mod:`dotloc.video.telemetry`):
   gimbal overshoot); a column without unit whose values all lie within +-pi/2 is likely radians;
 * time: a column without unit spanning at least 100 times the video's duration with fewer than
   two samples inside the video is likely milliseconds (checked against a video by
-  :func:`check_time_span`).
+  :func:`check_time_span`); telemetry much longer than the video, or ending well before it,
+  gets a note (:func:`note_duration_mismatch`).
 """
 
 from __future__ import annotations
 
 import math
 import re
+import warnings
 
 import numpy as np
 
@@ -127,14 +129,58 @@ def check_plausible(tel: Telemetry) -> Telemetry:
 
 
 def check_time_span(tel: Telemetry, duration_s: float) -> None:
-    """Refuse a time column without unit that is likely milliseconds, given the video's length.
+    """Refuse a time column without unit that is likely milliseconds, given the video's length,
+    and note (:func:`note_duration_mismatch`) telemetry much longer or shorter than the video.
 
-    Telemetry placed by frame numbers, and times whose unit the file declares, are not checked.
+    Telemetry placed by frame numbers, and times whose unit the file declares, are not checked
+    for milliseconds.
     """
-    if tel.frame is not None or "time_s" not in tel.columns or tel.units.get("time_s"):
-        return
     if not (duration_s and math.isfinite(duration_s) and duration_s > 0):
         return
+    if tel.frame is not None or "time_s" not in tel.columns or tel.units.get("time_s"):
+        note_duration_mismatch(tel, duration_s)
+        return
+    _check_milliseconds(tel, duration_s)
+    note_duration_mismatch(tel, duration_s)
+
+
+#: Telemetry spanning more than this times the video (and 2 s more) is likely another clip's.
+LONG_RATIO = 1.5
+#: Telemetry ending before this share of the video (and 2 s less) leaves the rest unposed.
+SHORT_RATIO = 0.9
+SLACK_S = 2.0
+
+
+def note_duration_mismatch(tel: Telemetry, duration_s: float) -> str | None:
+    """Append to ``tel.notes`` (and return) a note when the telemetry's time span does not
+    match the video's ``duration_s``: much longer (another or a longer clip's log: its first
+    seconds are used) or ending well before the video (later frames take its last sample)."""
+    t = np.asarray(tel.time_s, dtype=float)
+    t = t[np.isfinite(t)]
+    if t.size == 0:
+        return None
+    start, end = float(t[0]), float(t[-1])
+    span = end - start
+    note = None
+    if span > LONG_RATIO * duration_s + SLACK_S:
+        note = (
+            f"telemetry {tel.source or '(in memory)'} spans {span:.1f} s but the video lasts "
+            f"{duration_s:.1f} s ({span / duration_s:.1f}x): is it this video's log? Frames take "
+            f"the poses of its seconds {max(start, 0.0):.1f} to {duration_s:.1f} only."
+        )
+    elif end < SHORT_RATIO * duration_s - SLACK_S:
+        note = (
+            f"telemetry {tel.source or '(in memory)'} ends at {end:.1f} s but the video lasts "
+            f"{duration_s:.1f} s: frames after {end:.1f} s take its last sample's pose (altitude, "
+            f"heading), so their ground positions may be wrong."
+        )
+    if note is not None and note not in tel.notes:
+        tel.notes.append(note)
+        warnings.warn(note, stacklevel=2)
+    return note
+
+
+def _check_milliseconds(tel: Telemetry, duration_s: float) -> None:
     t = tel.time_s
     span = float(t[-1] - t[0])
     inside = int(np.sum((t >= 0) & (t <= duration_s)))
