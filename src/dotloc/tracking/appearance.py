@@ -53,23 +53,21 @@ class AppearanceOptions:
     body_px: float = 6.0
 
     def __post_init__(self) -> None:
-        if self.weight < 0:
-            raise ConfigError(f"tracker.appearance.weight must be >= 0; got {self.weight}.")
-        if self.max_distance is not None and self.max_distance <= 0:
-            raise ConfigError(
-                f"tracker.appearance.max_distance must be positive or null; got {self.max_distance}."
-            )
-        if not 0.0 <= self.momentum < 1.0:
-            raise ConfigError(
-                f"tracker.appearance.momentum must lie in [0, 1); got {self.momentum}."
-            )
-        for name in ("head_m", "body_m", "head_px", "body_px"):
-            if getattr(self, name) <= 0:
+        rules = [
+            ("weight", self.weight >= 0, "must be >= 0"),
+            ("max_distance", self.max_distance is None or self.max_distance > 0,
+             "must be positive or null"),
+            ("momentum", 0.0 <= self.momentum < 1.0, "must lie in [0, 1)"),
+            *((name, getattr(self, name) > 0, "must be positive")
+              for name in ("head_m", "body_m", "head_px", "body_px")),
+            ("body_m", self.body_m > self.head_m / 2 and self.body_px > self.head_px,
+             "(the body ring) must reach beyond the head disc"),
+        ]
+        for name, ok, rule in rules:
+            if not ok:
                 raise ConfigError(
-                    f"tracker.appearance.{name} must be positive; got {getattr(self, name)}."
+                    f"tracker.appearance.{name} {rule}; got {getattr(self, name)}."
                 )
-        if self.body_m <= self.head_m / 2 or self.body_px <= self.head_px:
-            raise ConfigError("tracker.appearance: the body ring must reach beyond the head disc.")
 
     def radii(self, px_per_m: float | None) -> tuple[float, float]:
         """(head disc radius, body ring outer radius) in pixels at this scale."""

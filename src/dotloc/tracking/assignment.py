@@ -4,6 +4,7 @@ The tracker's association (:mod:`dotloc.tracking.tracker`) gives only the pairs 
 track's gate; :func:`assign_pairs` splits them into connected groups (tracks and detections
 linked by a candidate pair) and solves each group with ``scipy.optimize.linear_sum_assignment``:
 the same optimum as one dense Hungarian problem, and fast with a thousand people in a frame.
+:func:`unique_pairs` keeps only the unambiguous pairs (the tracker's matching cascade).
 """
 
 from __future__ import annotations
@@ -70,3 +71,17 @@ def assign_pairs(
         out_r.append(ur[a[keep]])
         out_c.append(uc[b[keep]])
     return np.concatenate(out_r), np.concatenate(out_c)
+
+
+def unique_pairs(
+    points: np.ndarray, candidates: np.ndarray, gates: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs (row of ``points``, row of ``candidates``) within ``gates[row]`` of each other
+    where each is the other's only candidate (an unambiguous match)."""
+    empty = np.zeros(0, dtype=int)
+    if len(points) == 0 or len(candidates) == 0:
+        return empty, empty
+    d = np.hypot(*(points[:, None, :2] - candidates[None, :, :2]).transpose(2, 0, 1))
+    ok = d <= np.asarray(gates, float)[:, None]
+    unique = ok & (ok.sum(1, keepdims=True) == 1) & (ok.sum(0, keepdims=True) == 1)
+    return np.nonzero(unique)

@@ -44,6 +44,11 @@ class Motion(NamedTuple):
     ok: bool
 
 
+def _failed() -> Motion:
+    """No estimate: the identity, marked as failed."""
+    return Motion(IDENTITY.copy(), False)
+
+
 def to_gray(frame: np.ndarray) -> np.ndarray:
     """A single-channel uint8 or float image from a grey or BGR(A) frame."""
     frame = np.asarray(frame)
@@ -99,11 +104,11 @@ def phase_correlation(
     a = a.astype(np.float32)
     b = b.astype(np.float32)
     if a.std() < 1e-6 or b.std() < 1e-6:
-        return Motion(IDENTITY.copy(), False)
+        return _failed()
     window = cv2.createHanningWindow((a.shape[1], a.shape[0]), cv2.CV_32F)
     (dx, dy), response = cv2.phaseCorrelate(a - a.mean(), b - b.mean(), window)
     if not np.isfinite([dx, dy]).all() or response < min_response:
-        return Motion(IDENTITY.copy(), False)
+        return _failed()
     return Motion(_rescale(np.array([[1.0, 0.0, dx], [0.0, 1.0, dy]]), scale), True)
 
 
@@ -120,16 +125,16 @@ def optical_flow(
     a8, b8 = _as_uint8(a), _as_uint8(b)
     corners = cv2.goodFeaturesToTrack(a8, maxCorners=max_corners, qualityLevel=0.01, minDistance=7)
     if corners is None or len(corners) < min_inliers:
-        return Motion(IDENTITY.copy(), False)
+        return _failed()
     moved, status, _ = cv2.calcOpticalFlowPyrLK(a8, b8, corners, None, winSize=(21, 21), maxLevel=3)
     good = status.ravel() == 1
     if good.sum() < min_inliers:
-        return Motion(IDENTITY.copy(), False)
+        return _failed()
     matrix, inliers = cv2.estimateAffinePartial2D(
         corners[good], moved[good], method=cv2.RANSAC, ransacReprojThreshold=ransac_threshold
     )
     if matrix is None or inliers is None or int(inliers.sum()) < min_inliers:
-        return Motion(IDENTITY.copy(), False)
+        return _failed()
     return Motion(_rescale(matrix, scale), True)
 
 
@@ -223,6 +228,25 @@ def frame_motion(estimator: CameraMotionEstimator | None, frame: np.ndarray | No
         estimator.reset()
         return IDENTITY.copy()
     return estimator(frame).matrix
+
+
+class FollowsCamera:
+    """What every tracker shares: the camera-motion estimator (``compensate``: a method of
+    :data:`METHODS` or ``None``), the last frame-to-frame motion and the count of failures."""
+
+    def __init__(self, compensate: Method | None, motion_max_side: int = 1024) -> None:
+        self.estimator = CameraMotionEstimator(compensate, motion_max_side) if compensate else None
+        self.last_motion = IDENTITY.copy()
+
+    @property
+    def motion_failures(self) -> int:
+        """Frames whose camera motion could not be estimated (identity used instead)."""
+        return 0 if self.estimator is None else self.estimator.failures
+
+    def follow_camera(self, frame: np.ndarray | None) -> np.ndarray:
+        """Estimate the motion into ``frame`` (:func:`frame_motion`) as ``last_motion``."""
+        self.last_motion = frame_motion(self.estimator, frame)
+        return self.last_motion
 
 
 def as_homogeneous(matrix: np.ndarray) -> np.ndarray:

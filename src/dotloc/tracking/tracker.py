@@ -51,13 +51,8 @@ from scipy.spatial import cKDTree
 
 from dotloc.errors import ConfigError
 from dotloc.tracking.appearance import AppearanceOptions, appearance_distance, describe
-from dotloc.tracking.assignment import assign_pairs
-from dotloc.tracking.camera_motion import (
-    IDENTITY,
-    CameraMotionEstimator,
-    apply_affine,
-    frame_motion,
-)
+from dotloc.tracking.assignment import assign_pairs, unique_pairs
+from dotloc.tracking.camera_motion import IDENTITY, FollowsCamera, apply_affine
 from dotloc.tracking.coherent_motion import coherent_steps
 from dotloc.video.detections import as_detections
 
@@ -86,12 +81,15 @@ class Track:
     x: float
     y: float
     confidence: float
+    # motion, in pixels per frame
     vx: float = 0.0
     vy: float = 0.0
+    # how long it has lived
     hits: int = 1
     missed: int = 0
     age: int = 1
     confirmed: bool = False
+    # this frame's detection (-1: coasting)
     detection_index: int = -1
     last_seen: tuple[float, float] = (0.0, 0.0)
     history: list[tuple[float, float]] = field(default_factory=list)
@@ -100,7 +98,7 @@ class Track:
     min_confidence: float = 1.0
 
 
-class Tracker:
+class Tracker(FollowsCamera):
     """Track points across frames; see the module docstring for the algorithm."""
 
     def __init__(
@@ -186,9 +184,8 @@ class Tracker:
         self.appearance: AppearanceOptions | None = appearance
         self._det_desc: np.ndarray | None = None
         self.px_per_m: float | None = None
-        self.estimator = CameraMotionEstimator(compensate, motion_max_side) if compensate else None
+        super().__init__(compensate, motion_max_side)
         self.tracks: list[Track] = []
-        self.last_motion = IDENTITY.copy()
         self.frame_index = -1
         self._next_id = 1
 
@@ -199,11 +196,6 @@ class Tracker:
         self.last_motion = IDENTITY.copy()
         if self.estimator is not None:
             self.estimator.reset()
-
-    @property
-    def motion_failures(self) -> int:
-        """Frames whose camera motion could not be estimated (identity used instead)."""
-        return 0 if self.estimator is None else self.estimator.failures
 
     def update(
         self,
@@ -229,7 +221,7 @@ class Tracker:
             self._det_desc = describe(frame_gray, det, self.appearance, self.px_per_m)
         if frame_gray is not None:
             self._frame_size = (int(np.shape(frame_gray)[1]), int(np.shape(frame_gray)[0]))
-        self.last_motion = frame_motion(self.estimator, frame_gray)
+        self.follow_camera(frame_gray)
         # people enter and leave at the edges: as far in as the camera moved, plus a margin
         self._band = self.edge_band_px + float(np.hypot(*self.last_motion[:, 2]))
         self._move_with_camera(self.last_motion)
@@ -332,28 +324,9 @@ class Tracker:
         r1, c1 = self._match(predicted, det, near, np.arange(len(gates)), np.arange(len(det)))
         left_t = np.setdiff1d(np.nonzero(fresh)[0], r1)
         left_d = np.setdiff1d(np.arange(len(det)), c1)
-        r2, c2 = self._unique_pairs(predicted, det, gates, left_t, left_d)
+        r2, c2 = unique_pairs(predicted[left_t], det[left_d, :2], gates[left_t])
+        r2, c2 = left_t[r2], left_d[c2]
         return np.concatenate([r1, r2]), np.concatenate([c1, c2])
-
-    @staticmethod
-    def _unique_pairs(
-        predicted: np.ndarray,
-        det: np.ndarray,
-        gates: np.ndarray,
-        track_rows: np.ndarray,
-        det_rows: np.ndarray,
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Pairs of ``track_rows`` and ``det_rows`` within the gates that have no other candidate."""
-        empty = np.zeros(0, dtype=int)
-        if track_rows.size == 0 or det_rows.size == 0:
-            return empty, empty
-        d = np.hypot(
-            *(predicted[track_rows][:, None, :] - det[det_rows][None, :, :2]).transpose(2, 0, 1)
-        )
-        ok = d <= gates[track_rows][:, None]
-        unique = ok & (ok.sum(1, keepdims=True) == 1) & (ok.sum(0, keepdims=True) == 1)
-        r, c = np.nonzero(unique)
-        return track_rows[r], det_rows[c]
 
     def _match(
         self,

@@ -8,7 +8,8 @@ Both give the interface :class:`~dotloc.tracking.video_counter.VideoCounter` and
 * ``name: dotloc``: :class:`dotloc.tracking.tracker.Tracker` with the config's options.
 * ``name: norfair``: `norfair <https://github.com/tryolabs/norfair>`_'s Kalman tracker on point
   detections (``mean_euclidean`` distance). Camera motion is compensated the same way for both
-  (dotloc's estimator, :func:`~dotloc.tracking.camera_motion.frame_motion`): norfair tracks in the first frame's coordinates and its estimates are
+  (dotloc's estimator, :class:`~dotloc.tracking.camera_motion.FollowsCamera`): norfair tracks
+  in the first frame's coordinates and its estimates are
   mapped back into each frame. norfair is optional (its releases pin ``rich<13`` or
   ``numpy<2``, against dotloc's own requirements): ``pip install norfair --no-deps filterpy``.
 """
@@ -21,13 +22,7 @@ from typing import Any
 import numpy as np
 
 from dotloc.errors import ConfigError
-from dotloc.tracking.camera_motion import (
-    IDENTITY,
-    CameraMotionEstimator,
-    apply_affine,
-    as_homogeneous,
-    frame_motion,
-)
+from dotloc.tracking.camera_motion import FollowsCamera, apply_affine, as_homogeneous
 from dotloc.tracking.stitching import StitchOptions
 from dotloc.tracking.tracker import Track, Tracker
 from dotloc.video.detections import as_detections
@@ -63,7 +58,7 @@ def build_tracker(options: Mapping[str, Any]) -> Any:
     raise ConfigError(f"tracker.name={name!r} is not known; choose one of {TRACKERS}.")
 
 
-class NorfairTracker:
+class NorfairTracker(FollowsCamera):
     """norfair's tracker behind dotloc's tracker interface (see the module docs)."""
 
     def __init__(
@@ -91,17 +86,11 @@ class NorfairTracker:
             hit_counter_max=int(hit_counter_max),
             initialization_delay=int(initialization_delay),
         )
-        self.estimator = CameraMotionEstimator(compensate, motion_max_side) if compensate else None
+        super().__init__(compensate, motion_max_side)
         self.tail_length = int(tail_length)
         self.tracks: list[Track] = []
-        self.last_motion = IDENTITY.copy()
         self._to_ref = np.eye(3)
         self._history: dict[int, list[tuple[float, float]]] = {}
-
-    @property
-    def motion_failures(self) -> int:
-        """Frames whose camera motion could not be estimated."""
-        return 0 if self.estimator is None else self.estimator.failures
 
     def update(
         self,
@@ -111,8 +100,7 @@ class NorfairTracker:
     ) -> list[Track]:
         """Advance one frame; returns the confirmed live tracks (``px_per_m`` unused)."""
         det = as_detections(detections)
-        self.last_motion = frame_motion(self.estimator, frame_gray)
-        self._to_ref = self._to_ref @ np.linalg.inv(as_homogeneous(self.last_motion))
+        self._to_ref = self._to_ref @ np.linalg.inv(as_homogeneous(self.follow_camera(frame_gray)))
         to_ref, from_ref = self._to_ref[:2], np.linalg.inv(self._to_ref)[:2]
         ref = apply_affine(to_ref, det[:, :2]) if len(det) else np.zeros((0, 2))
         wrapped = [

@@ -73,8 +73,9 @@ __all__ = [
 
 
 def __getattr__(name: str) -> Any:
+    from dotloc.forwarding import forwarded
     from dotloc.tracking import camera_motion, tracker, video_counter
-    from dotloc.video.moved import MOVED_NAMES, forwarded
+    from dotloc.video.moved import MOVED_NAMES
 
     if name not in MOVED_NAMES:
         raise AttributeError(f"module 'dotloc.video' has no attribute {name!r}")

@@ -1,4 +1,4 @@
-"""Moved to :mod:`dotloc.tracking.appearance`; this old path forwards there (:mod:`dotloc.video.moved`)."""
+"""Moved to :mod:`dotloc.tracking.appearance`; this old path forwards there (:mod:`dotloc.forwarding`)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ from typing import Any
 
 
 def __getattr__(name: str) -> Any:
+    from dotloc.forwarding import forwarded
     from dotloc.tracking import appearance
-    from dotloc.video.moved import forwarded
 
     return forwarded(appearance, name, __name__)

@@ -171,28 +171,11 @@ class PinholeCamera:
         if not path.is_file():
             raise DataError(f"Camera calibration file {path} does not exist.")
         text = path.read_text(encoding="utf-8", errors="replace")
-        if path.suffix.lower() == ".json":
-            try:
-                data = json.loads(text)
-            except json.JSONDecodeError as err:
-                raise DataError(
-                    f"Camera calibration file {path} is not valid JSON: {err}."
-                ) from err
-        elif (
-            "opencv-matrix" in text
-            or text.lstrip().startswith("%YAML")
-            or path.suffix.lower() == ".xml"
-        ):
+        suffix = path.suffix.lower()
+        if "opencv-matrix" in text or text.lstrip().startswith("%YAML") or suffix == ".xml":
             data = _read_opencv_storage(path)
-        elif path.suffix.lower() in (".yml", ".yaml"):
-            import yaml
-
-            try:
-                data = yaml.safe_load(text)
-            except yaml.YAMLError as err:
-                raise DataError(
-                    f"Camera calibration file {path} is not valid YAML: {err}."
-                ) from err
+        elif suffix in (".json", ".yml", ".yaml"):
+            data = _parse_mapping(text, suffix, path)
         else:
             raise DataError(
                 f"Camera calibration file {path}: unknown extension {path.suffix!r}; "
@@ -286,6 +269,21 @@ class PinholeCamera:
         dist = np.zeros(5) if self.dist is None else np.asarray(self.dist)
         px, _ = cv2.projectPoints(obj, np.zeros(3), np.zeros(3), self.matrix, dist)
         return px.reshape(-1, 2)
+
+
+def _parse_mapping(text: str, suffix: str, path: Path) -> object:
+    """A calibration file's JSON (``.json``) or plain YAML text, parsed."""
+    import yaml  # PyYAML, only for calibration files
+
+    kind, parse, error = (
+        ("JSON", json.loads, json.JSONDecodeError)
+        if suffix == ".json"
+        else ("YAML", yaml.safe_load, yaml.YAMLError)
+    )
+    try:
+        return parse(text)
+    except error as err:
+        raise DataError(f"Camera calibration file {path} is not valid {kind}: {err}.") from err
 
 
 def _read_opencv_storage(path: Path) -> dict:

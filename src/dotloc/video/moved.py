@@ -7,14 +7,10 @@ geometry, ground mapping and line counting, and imports nothing of tracking. The
 still work: ``from dotloc.video import Tracker`` and the old module paths
 (``dotloc.video.camera_motion``, ``.appearance``, ``.coherent_motion``, ``.video_counter``) are
 *lazy forwards*, an import inside a module's ``__getattr__`` that runs when the name is first
-asked for, with a DeprecationWarning naming the new home.
+asked for, with a DeprecationWarning naming the new home (:func:`dotloc.forwarding.forwarded`).
 """
 
 from __future__ import annotations
-
-import warnings
-from types import ModuleType
-from typing import Any
 
 #: Name asked of ``dotloc.video`` -> the module of :mod:`dotloc.tracking` that holds it.
 MOVED_NAMES = {
@@ -25,20 +21,3 @@ MOVED_NAMES = {
     "VideoCounter": "video_counter",
     "VideoResult": "video_counter",
 }
-
-
-def forwarded(module: ModuleType, name: str, old: str) -> Any:
-    """``module.name``, asked for as ``old.name``, with a DeprecationWarning naming the new path.
-
-    Raises:
-        AttributeError: ``module`` has no such name (or it is a dunder name, never forwarded).
-    """
-    if name.startswith("__") or not hasattr(module, name):
-        raise AttributeError(f"module {old!r} has no attribute {name!r}")
-    warnings.warn(
-        f"{old}.{name} moved to {module.__name__}.{name} (tracking is one package); import it "
-        f"from {module.__name__}.",
-        DeprecationWarning,
-        stacklevel=3,
-    )
-    return getattr(module, name)
