@@ -17,6 +17,8 @@ eval_batch_size: null        # null: batch_size
 num_workers: auto            # auto: the cores less one (shared by the DDP processes), at most 12
 pin_memory: null             # null: when CUDA is available
 prefetch_factor: 2           # batches each worker prepares ahead
+cache: none                  # uint8: each decoded frame kept once as an array (small sets read
+cache_dir: null              # every epoch; 25 MB a 4K frame); null: ~/.cache/dotloc/frames
 train_every_nth: 1
 fold: null
 on_error: raise              # raise | skip (unreadable samples skipped with a warning, counted)

@@ -23,7 +23,8 @@ from dotloc.data.augment import AugmentConfig, build_augmentation
 from dotloc.data.collate import collate_samples
 from dotloc.data.device_augment import DevicePhotometric
 from dotloc.data.folder import ImageFolderDataset
-from dotloc.data.frames import SIZE_MISMATCH
+from dotloc.data.frame_cache import frame_cache
+from dotloc.data.frames import SIZE_MISMATCH, FrameDataset
 from dotloc.data.issues import IssueLog
 from dotloc.data.mosaic import MosaicConfig, MosaicDataset
 from dotloc.data.network_input import PAD_MODES, Normalizer, normalize_batch
@@ -91,6 +92,9 @@ class DotDataModule(LightningDataModule):
         pin_memory: page-locked batches for faster copies to the GPU; None: when CUDA is
             available.
         prefetch_factor: batches each worker prepares ahead (with workers only).
+        cache: ``none``, or ``uint8``: every decoded frame kept once as an array under
+            ``cache_dir`` (None: ``~/.cache/dotloc/frames``) and read back from there, see
+            :mod:`dotloc.data.frame_cache`.
         augment: :class:`~dotloc.data.augment.AugmentConfig` fields.
         mosaic: :class:`~dotloc.data.mosaic.MosaicConfig` fields (``p``, ``split_range``).
         fold: DroneCrowd: the authors' fold 0..4, or None for the official split.
@@ -141,6 +145,8 @@ class DotDataModule(LightningDataModule):
         test_styles: str = "in_style",
         pin_memory: bool | None = None,
         prefetch_factor: int = 2,
+        cache: str = "none",
+        cache_dir: str | Path | None = None,
     ) -> None:
         super().__init__()
         spec = get_dataset(dataset)  # raises a ConfigError naming the known datasets
@@ -183,6 +189,7 @@ class DotDataModule(LightningDataModule):
         if isinstance(prefetch_factor, bool) or not isinstance(prefetch_factor, int) or prefetch_factor < 1:
             raise ConfigError(f"data.prefetch_factor: an integer >= 1, got {prefetch_factor!r}")
         self.prefetch_factor = prefetch_factor
+        self.cache = frame_cache(cache, cache_dir)  # checks data.cache
         self.augment_config = AugmentConfig.from_mapping(augment)
         self.train_crop = _pair(train_crop, "train_crop") if train_crop else None
         self.mosaic_config = MosaicConfig.from_mapping(mosaic)
@@ -348,7 +355,10 @@ class DotDataModule(LightningDataModule):
             max_samples=limit,
             issues=issues,
         )
-        return spec.read(self._data_root(), self.split_file(split), options)
+        dataset = spec.read(self._data_root(), self.split_file(split), options)
+        if isinstance(dataset, FrameDataset):
+            dataset.cache = self.cache
+        return dataset
 
     def _loader(self, split: str, shuffle: bool) -> DataLoader:
         if split not in self.datasets:  # used without a Trainer, or setup() skipped

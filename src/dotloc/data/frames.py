@@ -105,13 +105,18 @@ class FrameDataset(Dataset):
         self.on_size_mismatch = on_size_mismatch
         self.issues = issues if issues is not None else IssueLog(name)
         self.sequences = sorted({r.sequence for r in self.records})
+        #: decoded frames on disk (:mod:`dotloc.data.frame_cache`); the data module sets it
+        self.cache = None
 
     def __len__(self) -> int:
         return len(self.records)
 
     def __getitem__(self, index: int) -> dict[str, Any]:
         record = self.records[index]
-        image = read_image(record.image)
+        if self.cache is None:
+            image = read_image(record.image)
+        else:
+            image = self.cache.read(record.image, read_image)
         labels, points = self._points(record, image.shape[1], image.shape[0])
         height, width = image.shape[:2]
         image, points, scale = self._fit_frame(image, points, record.image)
