@@ -8,7 +8,9 @@ import typing
 from collections.abc import Sequence
 from typing import Any
 
-from dotloc.errors import CheckpointError, DotlocError
+import torch
+
+from dotloc.errors import CheckpointError, ConfigError, DotlocError
 from dotloc.models.dot_unet import DotNet
 
 #: Settings a stored model config must name; the others have defaults in :class:`DotNet`.
@@ -20,6 +22,8 @@ def build_model(
     stem: str = "pd",
     factor: int = 4,
     encoder_weights: str | None = None,
+    channels_last: bool = False,
+    compile: bool = False,
     **options: Any,
 ) -> DotNet:
     """Build the Dot network.
@@ -30,6 +34,8 @@ def build_model(
         stem: ``pd`` (Pixel Distill), ``interpolate`` (bilinear 1/f) or ``none``.
         factor: input/mask reduction factor f (a power of two; 1 allowed with ``stem=none``).
         encoder_weights: ``None``, ``"imagenet"`` or a path to a local weights file.
+        channels_last: weights in NHWC memory order (faster convolutions on tensor cores).
+        compile: ``torch.compile`` the network in place (its state dict keeps its keys).
         **options: further :class:`~dotloc.models.dot_unet.DotNet` arguments, e.g.
             ``decoder_attention="scse"``, ``n_heads=3``, ``readout="mse"``,
             ``stem_options={"coordinate_attention": False}``.
@@ -38,7 +44,15 @@ def build_model(
         The network; ``model(x)`` gives a list of ``n_heads`` logit masks at (H/f, W/f),
         finest first.
     """
-    return DotNet(encoder=encoder, stem=stem, factor=factor, encoder_weights=encoder_weights, **options)
+    for name, flag in (("channels_last", channels_last), ("compile", compile)):
+        if not isinstance(flag, bool):
+            raise ConfigError(f"model.{name}: must be true or false, got {flag!r}")
+    network = DotNet(encoder=encoder, stem=stem, factor=factor, encoder_weights=encoder_weights, **options)
+    if channels_last:
+        network = network.to(memory_format=torch.channels_last)
+    if compile:
+        network.compile()
+    return network
 
 
 def model_from_config(
