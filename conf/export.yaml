@@ -22,3 +22,10 @@ hydra:
   output_subdir: null
   job:
     chdir: false
+  job_logging:          # each line once: see conf/hydra/default.yaml
+    filters:
+      console_once:
+        (): dotloc.log_filters.ConsoleOnce
+    handlers:
+      console:
+        filters: [console_once]

@@ -57,3 +57,15 @@ def test_the_training_log_config_prints_every_line_once(tmp_path):
     written = (tmp_path / "train.log").read_text()
     for line in ("seed set", "testing the best checkpoint", "the error line"):
         assert written.count(line) == 1, written
+
+
+def test_an_error_is_printed_once(tmp_path):
+    """A bad option ends with one ``error: ...`` line, not a log line beside it."""
+    done = subprocess.run(
+        [sys.executable, str(CONF.parent / "src" / "export.py"), f"ckpt={tmp_path / 'none.ckpt'}"],
+        capture_output=True, text=True, check=False, cwd=tmp_path, timeout=300,
+    )
+    assert done.returncode == 2
+    console = done.stdout + done.stderr
+    assert console.count("none.ckpt does not exist") == 1, console
+    assert done.stderr.strip().splitlines()[-1].startswith("error: ")

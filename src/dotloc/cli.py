@@ -108,7 +108,7 @@ def run_task(task: Callable[[], T]) -> T:
         err = dotloc_cause(raised)
         if err is None:
             raise
-        log.error("%s", err)  # into the run's log file
+        log.error("%s", err, extra={"console": False})  # the log file only: printed below
         print(f"error: {err}", file=sys.stderr)
         sys.exit(2)
 
