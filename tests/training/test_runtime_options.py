@@ -64,7 +64,7 @@ def test_compile_runs_a_step_and_keeps_the_checkpoint_keys() -> None:
 
 
 def test_model_flags_are_checked() -> None:
-    with pytest.raises(ConfigError, match="model.channels_last"):
+    with pytest.raises(ConfigError, match="model.channels_last: must be true or false"):
         tiny_module(channels_last="yes")
 
 

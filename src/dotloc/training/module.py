@@ -22,12 +22,6 @@ from dotloc.training.optim import build_optimizer, build_scheduler
 NONFINITE = ("raise", "skip")
 
 
-def _flag(value: Any, option: str) -> bool:
-    if not isinstance(value, bool):
-        raise ConfigError(f"{option}: must be true or false, got {value!r}")
-    return value
-
-
 class DotModule(L.LightningModule):
     """Dot localisation, trained the way the authors trained it.
 
@@ -73,14 +67,9 @@ class DotModule(L.LightningModule):
         loss_name = loss.pop("name")
         model = dict(model)
         weights = model.pop("encoder_weights", None)
-        self.channels_last = _flag(model.pop("channels_last", False), "model.channels_last")
-        compile_network = _flag(model.pop("compile", False), "model.compile")
         model.setdefault("readout", loss_readout(loss_name))
-        self.network = build_model(encoder_weights=weights, **model)
-        if self.channels_last:
-            self.network = self.network.to(memory_format=torch.channels_last)
-        if compile_network:
-            self.network.compile()
+        self.network = build_model(encoder_weights=weights, **model)  # checks both flags
+        self.channels_last = bool(model.get("channels_last", False))
         self.network.set_normalization(normalization["mean"], normalization["std"])
         targets = dict(targets or {})
         self.target_options = targets
