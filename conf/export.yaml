@@ -5,7 +5,7 @@ defaults:
   - _self_
   - override hydra/job_logging: stdout
 
-ckpt: null            # a dotloc checkpoint (from training or src/convert.py)
+ckpt: null            # a checkpoint file, a training run's directory (its best checkpoint) or latest
 allow_nonfinite: false  # load a checkpoint with NaN / inf weights (a diverged run) anyway
 out: null             # the .onnx file to write; null: the checkpoint's path with .onnx
 overwrite: false      # out= an existing file other than an .onnx: refused; true: replace it

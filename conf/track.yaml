@@ -19,7 +19,7 @@ overwrite: false        # a run directory or out= holding another run's records:
 # Detections: model (exactly one of ckpt / onnx / baseline, as src/predict.py) or simulated
 # (from the input's ground truth with misses, false positives and jitter: for measuring trackers)
 detections: model
-ckpt: null
+ckpt: null              # a checkpoint file, a training run's directory or latest
 allow_nonfinite: false  # load a checkpoint with NaN / inf weights (a diverged run) anyway
 onnx: null
 baseline: null

@@ -4,7 +4,8 @@
 # so the keys are the same on both command lines: threshold=0.3, strategy=sliding_window ...).
 # The detector is one of ckpt=, baseline= (and, for predict, onnx=; for eval, preds=).
 
-ckpt: null              # a dotloc checkpoint (from training, or src/convert.py for published ones)
+ckpt: null              # a checkpoint file (training's, or src/convert.py's for published ones), a
+                        # training run's directory (its best checkpoint) or latest (the newest run)
 baseline: null          # blob: the training-free difference-of-Gaussians baseline
 allow_nonfinite: false  # load a checkpoint with NaN / inf weights (a diverged run) anyway
 
