@@ -130,3 +130,15 @@ def test_an_unwritable_folder_is_named_with_the_reason(tmp_path) -> None:
     # (as root every folder is writable: a folder below /proc cannot be created by anyone)
     with pytest.raises(ConfigError, match=r"paths.log_dir=/proc/dotloc-logs: cannot write there"):
         check_before_hydra("train", ["paths.log_dir=/proc/dotloc-logs"])
+
+
+def test_export_into_a_folder_that_cannot_be_written_ends_with_status_2(tmp_path) -> None:
+    file = tmp_path / "taken"
+    file.write_text("keep me\n")
+    ckpt = tmp_path / "m.ckpt"
+    ckpt.write_bytes(b"not read: the folder is checked first")
+    for out in (file / "model.onnx", Path("/proc/dotloc/model.onnx")):
+        result = run("export.py", [f"ckpt={ckpt}", f"out={out}"], timeout=120)
+        assert result.returncode == 2, result.stderr[-2000:]
+        assert "error: out=" in result.stderr and "Traceback" not in result.stderr
+    assert file.read_text() == "keep me\n"

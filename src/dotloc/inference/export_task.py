@@ -13,8 +13,10 @@ from omegaconf import DictConfig, OmegaConf
 
 from dotloc.checkpoint import load_model
 from dotloc.checkpoint_path import checkpoint_option
+from dotloc.diskspace import naming_disk_full
 from dotloc.errors import ConfigError
 from dotloc.inference.onnx_export import DEFAULT_SIZE, export_onnx, training_size
+from dotloc.run_ownership import check_writable
 
 log = logging.getLogger("dotloc.export")
 
@@ -50,16 +52,18 @@ def run_export(cfg: DictConfig) -> Path:
         raise ConfigError(f"out={out} is a folder; give the .onnx file to write, e.g. {out / 'model.onnx'}.")
     if out.resolve() == ckpt.resolve():
         raise ConfigError(f"out={out} would overwrite the checkpoint; give a .onnx file name.")
+    check_writable(out.parent, "out")  # a file in the way, no permission: before any work
     model, hparams = load_model(ckpt)
     height, width = training_size(hparams) or DEFAULT_SIZE
-    report = export_onnx(
-        model,
-        out,
-        height=sizes["height"] or height,
-        width=sizes["width"] or width,
-        opset=opset,
-        **flags,
-    )
+    with naming_disk_full(out):  # a full disk names the file and the space left
+        report = export_onnx(
+            model,
+            out,
+            height=sizes["height"] or height,
+            width=sizes["width"] or width,
+            opset=opset,
+            **flags,
+        )
     checked = (
         "" if report.max_abs_diff is None else f", max |onnx - torch| = {report.max_abs_diff:.2e}"
     )
