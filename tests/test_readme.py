@@ -17,7 +17,8 @@ What cannot be checked here: that a command succeeds on the real datasets or the
 checkpoints (``data.root=/datasets/...``, ``official=...``), and the files a command expects a
 user to have (``input=my_frames/``): those values compose but are not looked up.
 
-Every relative link of README (``[text](path)``, images included) must name a file or folder of
+Every relative link of README (``[text](path)``, images included), and of the other front-door
+documents in ``LINKED_DOCS``, must name a file or folder of
 the repository. And ``.ci/run`` takes README's first ``pip install `` line and its first
 ``python -m pytest`` line as CI's install and test commands: those must stay the plain ones.
 """
@@ -189,6 +190,21 @@ def test_readme_command(command: str) -> None:
 @pytest.mark.parametrize("path", sorted(set(linked_paths(TEXT))))
 def test_readme_link_exists(path: str) -> None:
     assert (ROOT / path).exists(), f"README links {path}, which does not exist"
+
+
+#: the other front-door documents whose links are checked the same way (relative to each file)
+LINKED_DOCS = ["CONTRIBUTING.md", "docs/results.md", "docs/datasets.md", "sweeps/README.md"]
+
+
+@pytest.mark.parametrize("doc", LINKED_DOCS)
+def test_document_links_exist(doc: str) -> None:
+    source = ROOT / doc
+    missing = [
+        path
+        for path in linked_paths(source.read_text(encoding="utf-8"))
+        if not (source.parent / path).exists()
+    ]
+    assert not missing, f"{doc} links paths that do not exist: {missing}"
 
 
 def test_ci_takes_the_plain_install_and_test_commands() -> None:
