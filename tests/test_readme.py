@@ -18,9 +18,9 @@ checkpoints (``data.root=/datasets/...``, ``official=...``), and the files a com
 user to have (``input=my_frames/``): those values compose but are not looked up.
 
 Every relative link of README (``[text](path)``, images included), and of the other front-door
-documents in ``LINKED_DOCS``, must name a file or folder of
-the repository. And ``.ci/run`` takes README's first ``pip install `` line and its first
-``python -m pytest`` line as CI's install and test commands: those must stay the plain ones.
+documents in ``LINKED_DOCS``, must name a file or folder of the repository. And ``.ci/run``
+takes README's first ``pip install `` line and its first ``python -m pytest`` line as CI's
+install and test commands: those must stay the plain ones.
 """
 
 from __future__ import annotations
