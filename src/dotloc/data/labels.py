@@ -9,11 +9,15 @@ or ``1.2e3``. Python's ``float`` also takes ``2_3_5.06`` (235.06), ``nan``, ``in
 (inf) and non-ASCII digits; a label holding any of them is refused, naming the file and line.
 Points repeated on the same pixel are kept (the evaluation toolkit counts every row) but warned
 about (:func:`warn_duplicates`), since a label file with every row twice scores as twice the
-people.
+people. In a set that dotloc's synthetic generator wrote (its manifest at the set's root), two
+heads may lie within a pixel on purpose: people walk on without avoiding each other and both
+are labelled (:mod:`dotloc.data.synthetic.crowd`). There only rows that repeat an earlier row's
+coordinates exactly are warned about.
 """
 
 from __future__ import annotations
 
+import functools
 import re
 from pathlib import Path
 
@@ -21,6 +25,7 @@ import numpy as np
 import scipy.io
 
 from dotloc.data.issues import warn
+from dotloc.data.synthetic.manifest import GENERATOR, MANIFEST, read_manifest
 from dotloc.errors import DataError
 
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
@@ -67,12 +72,15 @@ def parse_number(text: str) -> float:
     raise ValueError(f"{reason} {text!r}; {advice}")
 
 
-def duplicate_count(points: np.ndarray) -> tuple[int, int]:
+def duplicate_count(points: np.ndarray, exact: bool = False) -> tuple[int, int]:
     """How many points repeat the pixel of an earlier one (coordinates rounded to the nearest
-    integer, a pixel's centre), and the index of the first such point (-1 if none)."""
+    integer, a pixel's centre; with ``exact``, the very coordinates), and the index of the first
+    such point (-1 if none)."""
     if len(points) < 2:
         return 0, -1
-    pixels = np.rint(np.asarray(points, dtype=np.float64)[:, :2])
+    pixels = np.asarray(points, dtype=np.float64)[:, :2]
+    if not exact:
+        pixels = np.rint(pixels)
     _, first = np.unique(pixels, axis=0, return_index=True)
     repeated = np.ones(len(points), dtype=bool)
     repeated[first] = False
@@ -80,15 +88,37 @@ def duplicate_count(points: np.ndarray) -> tuple[int, int]:
     return int(where.size), int(where[0]) if where.size else -1
 
 
+def generated_label_file(path: str | Path) -> bool:
+    """Whether ``path`` is a label file (``<root>/labels/<seq>/<frame>.txt``) of a set that
+    dotloc's synthetic generator wrote: ``<root>`` holds the generator's manifest."""
+    parents = Path(path).parents
+    return len(parents) > 2 and parents[1].name == "labels" and _generated_root(str(parents[2]))
+
+
+@functools.lru_cache(maxsize=64)
+def _generated_root(root: str) -> bool:
+    if not (Path(root) / MANIFEST).is_file():
+        return False
+    try:
+        return read_manifest(root).get("generator") == GENERATOR
+    except DataError:  # unreadable: not known to be the generator's
+        return False
+
+
 def warn_duplicates(points: np.ndarray, path: str | Path, rows: list[int] | None = None) -> int:
     """Warn (a :class:`~dotloc.data.issues.DataWarning` naming ``path``) when points repeat a
-    pixel; they are kept. ``rows`` maps point indices to line numbers. Returns the count."""
-    count, first = duplicate_count(points)
+    pixel; they are kept. ``rows`` maps point indices to line numbers. Returns the count.
+
+    In a generated set (:func:`generated_label_file`) heads within a pixel are the generator's
+    truth (people passing each other), so only exactly repeated coordinates count there."""
+    exact = generated_label_file(path)
+    count, first = duplicate_count(points, exact=exact)
     if count:
         x, y = (float(v) for v in np.asarray(points)[first, :2])
         where = f"line {rows[first]}" if rows is not None else f"point {first}"
+        what = "the coordinates" if exact else "the pixel"
         warn(
-            f"{path}: {count} of {len(points)} point(s) repeat the pixel of an earlier point "
+            f"{path}: {count} of {len(points)} point(s) repeat {what} of an earlier point "
             f"(first at {where}: {x:g} {y:g}). They are kept and each counts as a person, in "
             "training and in evaluation (the evaluation toolkit counts every row); remove the "
             "repeated rows if they are duplicates"

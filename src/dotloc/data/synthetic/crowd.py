@@ -8,7 +8,11 @@ body and shadow, so every labelled head is visible unless its own umbrella cover
 the head disc's centre, on the same 1/16-pixel grid that OpenCV draws it on.
 
 Positions live in world pixels at frame 0 and move with a per-person velocity (pixels per frame,
-one frame per second) plus a small per-frame sway.
+one frame per second) plus a small per-frame sway. People are placed at least ``MIN_SPACING_M``
+apart at frame 0 and then walk on without avoiding each other, so a walker's head can pass within
+a pixel of another head (4 of the quickstart set's 372 frames hold such a pair). Both stay
+labelled: the labels are where the generator drew heads, and the label check
+(:func:`dotloc.data.labels.warn_duplicates`) expects this of generated sets.
 """
 
 from __future__ import annotations
