@@ -11,7 +11,7 @@ allow_nonfinite: false  # load a checkpoint with NaN / inf weights (a diverged r
 
 # Inference strategy: the paper's Table 3 rows are strategy=full (Dot, Dot + PD) and
 # strategy=sliding_window (Dot + SW: tiles=[2,2] for Full HD, [4,4] for 4K).
-strategy: full          # full (the whole frame through the model's stem) | sliding_window
+strategy: full          # full (the whole frame through the model's stem) | sliding_window | auto (full, or tiles when a frame would not fit the memory)
 tiles: [4, 4]           # sliding_window grid [columns, rows] (or one int n: n x n)
 overlap: 0              # sliding_window overlap: pixels (>= 1) or a fraction of a tile (< 1)
 

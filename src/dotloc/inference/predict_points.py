@@ -29,12 +29,13 @@ import torch
 import torch.nn.functional as F
 
 from dotloc.errors import ConfigError, DataError
+from dotloc.inference import memory
 from dotloc.inference.sliding_window import Tile, tile_grid, whole_frame
 from dotloc.option_types import size_pair, tile_counts
 from dotloc.point_extraction import extract_points
 
-STRATEGIES = ("full", "sliding_window")
-Strategy = Literal["full", "sliding_window"]
+STRATEGIES = ("full", "sliding_window", "auto")
+Strategy = Literal["full", "sliding_window", "auto"]
 
 
 def model_device(model: Any) -> torch.device:
@@ -146,8 +147,10 @@ def predict_points(
         model: a :class:`~dotloc.models.DotNet` (any device) or an ``OnnxDotModel``.
         images: a list of H x W x 3 uint8 RGB arrays (normalised with the model's mean/std),
             a (B, 3, H, W) float tensor already normalised, or a uint8 tensor of that shape.
-        strategy: ``"full"`` (the whole frame through the model's stem) or
-            ``"sliding_window"``.
+        strategy: ``"full"`` (the whole frame through the model's stem; a frame whose
+            estimated memory does not fit is refused with the sliding-window command, see
+            :mod:`dotloc.inference.memory`), ``"sliding_window"``, or ``"auto"`` (full, or tiles
+            when the frame would not fit).
         tiles: sliding-window grid as (columns, rows), or one int n for n x n (4 for 4K,
             2 for Full HD in the paper).
         overlap: pixels (>= 1) or fraction of a tile (< 1) shared at least by neighbouring
@@ -213,14 +216,23 @@ def predict_points(
         pending.clear()
 
     sizes: list[tuple[int, int]] = []
+    grids: dict[tuple[int, int], tuple[int, int] | None] = {}
     for index, frame in enumerate(_frames(images, model, device)):
         results.append([])
         height, width = frame.shape[-2:]
         sizes.append((int(width), int(height)))
-        if strategy == "full":
-            windows = [whole_frame(width, height)]
-        else:
+        if strategy == "sliding_window":
             windows = tile_grid(width, height, tiles, overlap, align=factor)
+        else:  # full, unless the frame would not fit the memory (dotloc.inference.memory)
+            key = (int(width), int(height))
+            if key not in grids:
+                grids[key] = memory.check_full_frame(model, *key, device, batch_size)
+            if grids[key] is None:
+                windows = [whole_frame(width, height)]
+            elif strategy == "auto":
+                windows = tile_grid(width, height, grids[key], overlap, align=factor)
+            else:
+                raise memory.refusal(*key, grids[key], model, device, batch_size)
         for tile in windows:
             crop = frame[..., tile.y0 : tile.y1, tile.x0 : tile.x1]
             if pending and (len(pending) == batch_size or pending[-1][2].shape != crop.shape):
