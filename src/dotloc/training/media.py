@@ -1,22 +1,19 @@
-"""Images for the logs: sample prediction overlays each validation epoch, the L-AP plot after test."""
+"""Images for the logs: sample prediction overlays each validation epoch, the L-AP plot after test.
+
+Both are written into the run directory and logged to every logger that takes images (W&B,
+MLflow, TensorBoard: :mod:`dotloc.training.loggers`)."""
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
 
-import lightning as L
 import numpy as np
 import torch
 from lightning.pytorch.callbacks import Callback
-from lightning.pytorch.loggers import WandbLogger
 
 from dotloc.reporting.plots import draw_points, plot_lap_curves
-
-
-def wandb_loggers(trainer: L.Trainer) -> list:
-    """The trainer's W&B loggers (none when W&B is not used)."""
-    return [lg for lg in trainer.loggers if isinstance(lg, WandbLogger)]
+from dotloc.training.loggers import log_image_file, log_images
 
 
 def denormalize(image: torch.Tensor, mean: torch.Tensor, std: torch.Tensor) -> np.ndarray:
@@ -28,7 +25,7 @@ def denormalize(image: torch.Tensor, mean: torch.Tensor, std: torch.Tensor) -> n
 class PredictionSamples(Callback):
     """Draws the first validation batch's predictions (red) and ground truth (green).
 
-    PNGs go to ``<run dir>/samples/``; with W&B they are logged as ``val/samples`` too.
+    PNGs go to ``<run dir>/samples/``; they are logged as ``val/samples`` too.
     """
 
     def __init__(self, run_dir: str | os.PathLike, n_images: int = 4, every_n_epochs: int = 1) -> None:
@@ -56,12 +53,11 @@ class PredictionSamples(Callback):
 
         grid = np.concatenate(images, axis=1) if len({i.shape for i in images}) == 1 else images[0]
         cv2.imwrite(str(self.dir / f"val_epoch{trainer.current_epoch:03d}.png"), cv2.cvtColor(grid, cv2.COLOR_RGB2BGR))
-        for logger in wandb_loggers(trainer):
-            logger.log_image(key="val/samples", images=images, step=trainer.global_step)
+        log_images(trainer, "val/samples", images, step=trainer.global_step)
 
 
 class LapPlot(Callback):
-    """After test: the L-AP-vs-threshold PNG in the run directory (and on W&B), one curve per
+    """After test: the L-AP-vs-threshold PNG in the run directory (and in the loggers), one curve per
     test of the run. With a second test on held-out styles (``test_held_out``) the curves are
     labelled ``test, in-style`` and ``test_held_out, held-out styles``."""
 
@@ -76,8 +72,7 @@ class LapPlot(Callback):
             return
         self.curves[getattr(pl_module, "test_stage", "test")] = values["ap"]
         plot_lap_curves(lap_curve_labels(self.curves, self.label), self.path)
-        for logger in wandb_loggers(trainer):
-            logger.log_image(key="test/lap_curve", images=[str(self.path)])
+        log_image_file(trainer, "test/lap_curve", self.path)
 
 
 def lap_curve_labels(curves: dict[str, dict], label: str = "test") -> dict[str, dict]:

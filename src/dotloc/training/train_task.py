@@ -30,6 +30,7 @@ from dotloc.option_types import check_config, check_train_options
 from dotloc.reporting.seed_groups import group_runs
 from dotloc.training.config import model_arguments, resolve_train_config
 from dotloc.training.csv_log import keep_csv_history
+from dotloc.training.loggers import run_identity
 from dotloc.training.module import DotModule
 from dotloc.training.nonfinite import NonFiniteGuard
 from dotloc.training.records import CONFIG_FILE, RunRecord, read_record
@@ -154,20 +155,13 @@ def _sweep_group(cfg: DictConfig) -> str | None:
 
 
 def build_loggers(cfg: DictConfig, summary: dict[str, Any]) -> list:
-    """Loggers from ``cfg.logger``; the W&B one named after the run and grouped by sweep."""
+    """Loggers from ``cfg.logger``; dotloc's own (W&B, MLflow, TensorBoard) get the run to
+    name and tag it by (:func:`dotloc.training.loggers.run_identity`)."""
     loggers = []
-    for name, lg in (cfg.get("logger") or {}).items():
+    for lg in (cfg.get("logger") or {}).values():
         if lg is None:
             continue
-        if "wandb" in name:
-            with open_dict(lg):
-                lg.name = lg.get("name") or Path(cfg.paths.output_dir).name
-                lg.group = lg.get("group") or summary.get("sweep")
-                lg.tags = list(lg.get("tags") or []) + [
-                    f"encoder:{summary['encoder']}", f"loss:{summary['loss']}",
-                    f"pd:{str(summary['pd']).lower()}", f"data:{summary['data']}",
-                ]
-        logger = instantiate(lg)
+        logger = instantiate(lg, **run_identity(lg, summary, Path(cfg.paths.output_dir).name))
         if is_first_process():
             keep_csv_history(logger)  # a resumed run appends to its metrics.csv
         loggers.append(logger)

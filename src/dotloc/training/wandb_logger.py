@@ -12,12 +12,13 @@ import logging
 import netrc
 import os
 import socket
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 from urllib.parse import urlparse
 
 from dotloc.errors import ConfigError
+from dotloc.training.loggers import run_tags
 
 log = logging.getLogger(__name__)
 MODES = ("auto", "online", "offline", "disabled")
@@ -67,9 +68,14 @@ def make_wandb_logger(
     entity: str | None = None,
     job_type: str = "train",
     log_model: bool = False,
+    run: Mapping[str, Any] | None = None,
     **kwargs: Any,
 ):
-    """A WandbLogger whose files live in ``save_dir``, in the mode :func:`resolve_mode` picks."""
+    """A WandbLogger whose files live in ``save_dir``, in the mode :func:`resolve_mode` picks.
+
+    ``run`` (from training, :func:`dotloc.training.loggers.run_identity`) names the run after its
+    directory (unless ``name`` is given), groups it by its sweep (unless ``group`` is) and adds
+    the tags ``encoder:...``, ``loss:...``, ``pd:...``, ``data:...``, ``seed:...``."""
     from lightning.pytorch.loggers import WandbLogger
 
     resolved = resolve_mode(mode)
@@ -77,12 +83,14 @@ def make_wandb_logger(
     Path(save_dir).mkdir(parents=True, exist_ok=True)
     if resolved == "offline":
         log.info("W&B runs offline (no API key or no connection); upload later with `wandb sync %s/wandb`.", save_dir)
+    run = run or {}
+    identity = [f"{k}:{v}" for k, v in run_tags(run).items() if k != "sweep"]  # the sweep: group
     return WandbLogger(
         save_dir=save_dir,
         project=project,
-        name=name,
-        group=group,
-        tags=[str(t) for t in tags if t],
+        name=name or run.get("name"),
+        group=group or run.get("sweep"),
+        tags=[str(t) for t in tags or () if t] + identity,
         entity=entity,
         job_type=job_type,
         mode=resolved,
