@@ -132,6 +132,7 @@ def train_steps(sizes: dict, device: torch.device, repeats: int, sync) -> list[d
 def write_tree(root: Path, sizes: dict) -> Path:
     """An UP-COUNT tree of textured JPEG frames with points: train, val and test sequences."""
     width, height = sizes["frame"]
+    root.mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(0)
     low = rng.integers(0, 255, (max(2, height // 16), max(2, width // 16), 3), dtype=np.uint8)
     image = cv2.resize(low, (width, height), interpolation=cv2.INTER_CUBIC)
@@ -227,6 +228,9 @@ def ddp_start(cuda: bool, tmp: Path) -> dict:
         sock.bind(("127.0.0.1", 0))
         port = sock.getsockname()[1]
     out = tmp / "ddp.json"
+    here = str(Path(__file__).resolve().parent)
+    if here not in sys.path:  # spawned processes import this file by its module name
+        sys.path.insert(0, here)
     start = time.perf_counter()
     try:
         mp.spawn(_ddp_worker, args=(world, backend, port, str(out)), nprocs=world, join=True)
