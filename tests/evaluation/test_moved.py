@@ -15,7 +15,8 @@ from dotloc.evaluation.moved import TASK_NAMES
 
 @pytest.mark.parametrize("name", TASK_NAMES)
 def test_the_task_names_of_dotloc_evaluation_forward_with_a_warning(name: str) -> None:
-    with pytest.warns(DeprecationWarning, match=rf"dotloc\.evaluation\.{name} moved to dotloc\.eval\.{name}"):
+    moved = rf"dotloc\.evaluation\.{name} moved to dotloc\.eval\.{name}"
+    with pytest.warns(DeprecationWarning, match=moved):
         value = getattr(dotloc.evaluation, name)
     assert value is getattr(dotloc.eval, name)
 

@@ -260,7 +260,8 @@ def points_csv_records(
 
     ``on_error``: ``raise`` a DataError for an image the CSV lists that is not under
     ``images/``; ``skip`` leaves such images out with one warning naming them and their count.
-    ``every_nth``: keep every n-th of the frames kept (:func:`~dotloc.data.split_dataset.keep_frames`).
+    ``every_nth``: keep every n-th of the frames kept
+    (:func:`~dotloc.data.split_dataset.keep_frames`).
     """
     _check_split(split)
     index = read_index(root)

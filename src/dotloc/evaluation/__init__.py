@@ -5,7 +5,8 @@ Core records and functions (numpy):
 - :class:`Frame` (sequence, frame, gt (N, 2), pred (M, 3), image_size, name);
 - :func:`evaluate_lap` -> :class:`LapResult` (AP per threshold in percent, L-mAP, counts);
 - :func:`frame_match_counts` / :func:`match_counts` -> :class:`MatchCounts` (precision, recall, F1);
-- :func:`frame_count_errors` / :func:`count_errors` -> :class:`CountErrors` (MAE, RMSE, nMAE per image /(gt+1));
+- :func:`frame_count_errors` / :func:`count_errors` -> :class:`CountErrors` (MAE, RMSE,
+  nMAE per image /(gt+1));
 - prediction files ``<stem>_loc.txt``: :func:`read_prediction_file`, :func:`write_prediction_file`,
   :func:`load_frames`;
 - :func:`score` -> :class:`Scores` and the registry of named metrics (:func:`metric`,

@@ -91,7 +91,9 @@ class Resampling:
         picks = self.draws(n_units)
         return np.stack([np.bincount(row, minlength=n_units) for row in picks]).astype(np.float64)
 
-    def interval(self, estimate: float, replicates: np.ndarray, unit: str, n_units: int) -> Interval:
+    def interval(
+        self, estimate: float, replicates: np.ndarray, unit: str, n_units: int
+    ) -> Interval:
         """The percentile interval of the finite ``replicates`` around ``estimate`` (NaN bounds
         when none is finite)."""
         values = np.asarray(replicates, dtype=np.float64)
