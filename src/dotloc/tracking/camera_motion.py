@@ -25,12 +25,13 @@ corners) the identity is returned and ``ok`` is False, so the caller can count f
 
 from __future__ import annotations
 
-from typing import Literal, NamedTuple
+from typing import Any, Literal, NamedTuple
 
 import cv2
 import numpy as np
 
 from dotloc.errors import ConfigError
+from dotloc.video.detections import as_detections
 
 Method = Literal["phase_correlation", "optical_flow", "ecc"]
 METHODS = ("phase_correlation", "optical_flow", "ecc")
@@ -232,7 +233,9 @@ def frame_motion(estimator: CameraMotionEstimator | None, frame: np.ndarray | No
 
 class FollowsCamera:
     """What every tracker shares: the camera-motion estimator (``compensate``: a method of
-    :data:`METHODS` or ``None``), the last frame-to-frame motion and the count of failures."""
+    :data:`METHODS` or ``None``), the last frame-to-frame motion, the count of failures, and
+    :meth:`update`, which follows the camera into each frame before the tracker's own step
+    (``_advance(detections, frame, px_per_m)``, given by each tracker)."""
 
     def __init__(self, compensate: Method | None, motion_max_side: int = 1024) -> None:
         self.estimator = CameraMotionEstimator(compensate, motion_max_side) if compensate else None
@@ -243,10 +246,27 @@ class FollowsCamera:
         """Frames whose camera motion could not be estimated (identity used instead)."""
         return 0 if self.estimator is None else self.estimator.failures
 
-    def follow_camera(self, frame: np.ndarray | None) -> np.ndarray:
-        """Estimate the motion into ``frame`` (:func:`frame_motion`) as ``last_motion``."""
-        self.last_motion = frame_motion(self.estimator, frame)
-        return self.last_motion
+    def update(
+        self,
+        detections: np.ndarray | None,
+        frame_gray: np.ndarray | None = None,
+        px_per_m: float | None = None,
+    ) -> list[Any]:
+        """Advance one frame with its detections (N, 3); returns the confirmed live tracks.
+
+        ``frame_gray`` (grey or BGR) is needed for camera-motion compensation; without it the
+        camera is taken as still for this frame. The motion into the frame
+        (:func:`frame_motion`) becomes ``last_motion`` before the tracker's own step
+        (``_advance``) runs on the detections.
+        """
+        det = as_detections(detections)
+        self.last_motion = frame_motion(self.estimator, frame_gray)
+        return self._advance(det, frame_gray, px_per_m)
+
+    def _advance(
+        self, det: np.ndarray, frame_gray: np.ndarray | None, px_per_m: float | None
+    ) -> list[Any]:
+        raise NotImplementedError
 
 
 def as_homogeneous(matrix: np.ndarray) -> np.ndarray:

@@ -54,7 +54,6 @@ from dotloc.tracking.appearance import AppearanceOptions, appearance_distance, d
 from dotloc.tracking.assignment import assign_pairs, unique_pairs
 from dotloc.tracking.camera_motion import IDENTITY, FollowsCamera, apply_affine
 from dotloc.tracking.coherent_motion import coherent_steps
-from dotloc.video.detections import as_detections
 
 Motion = Literal["constant_velocity", "static"]
 Compensation = Literal["phase_correlation", "optical_flow", "ecc"] | None
@@ -197,31 +196,22 @@ class Tracker(FollowsCamera):
         if self.estimator is not None:
             self.estimator.reset()
 
-    def update(
-        self,
-        detections: np.ndarray | None,
-        frame_gray: np.ndarray | None = None,
-        px_per_m: float | None = None,
+    def _advance(
+        self, det: np.ndarray, frame_gray: np.ndarray | None, px_per_m: float | None
     ) -> list[Track]:
-        """Advance one frame with its detections (N, 3); returns the confirmed live tracks.
-
-        ``frame_gray`` (grey or BGR) is needed for camera-motion compensation; without it the
-        camera is taken as still for this frame. ``px_per_m``: ground pixels per metre in this
-        frame (e.g. focal length / altitude), for the metric gate ``gate_m``; ``None`` keeps
-        the last one given. All live tracks, tentative ones included, are in ``self.tracks``.
-        """
+        """One frame (see :meth:`FollowsCamera.update`); ``px_per_m``: ground pixels per metre
+        in this frame (e.g. focal length / altitude), for the metric options; ``None`` keeps
+        the last one given. All live tracks, tentative ones included, are in ``self.tracks``."""
         self.frame_index += 1
         if px_per_m is not None:
             if not (np.isfinite(px_per_m) and px_per_m > 0):
                 raise ConfigError(f"px_per_m must be a positive number; got {px_per_m}.")
             self.px_per_m = float(px_per_m)
-        det = as_detections(detections)
         self._det_desc = None
         if self.appearance is not None and frame_gray is not None and np.ndim(frame_gray) == 3:
             self._det_desc = describe(frame_gray, det, self.appearance, self.px_per_m)
         if frame_gray is not None:
             self._frame_size = (int(np.shape(frame_gray)[1]), int(np.shape(frame_gray)[0]))
-        self.follow_camera(frame_gray)
         # people enter and leave at the edges: as far in as the camera moved, plus a margin
         self._band = self.edge_band_px + float(np.hypot(*self.last_motion[:, 2]))
         self._move_with_camera(self.last_motion)

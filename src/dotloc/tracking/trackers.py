@@ -25,7 +25,6 @@ from dotloc.errors import ConfigError
 from dotloc.tracking.camera_motion import FollowsCamera, apply_affine, as_homogeneous
 from dotloc.tracking.stitching import StitchOptions
 from dotloc.tracking.tracker import Track, Tracker
-from dotloc.video.detections import as_detections
 
 TRACKERS = ("dotloc", "norfair")
 
@@ -92,15 +91,11 @@ class NorfairTracker(FollowsCamera):
         self._to_ref = np.eye(3)
         self._history: dict[int, list[tuple[float, float]]] = {}
 
-    def update(
-        self,
-        detections: np.ndarray | None,
-        frame_gray: np.ndarray | None = None,
-        px_per_m: float | None = None,
+    def _advance(
+        self, det: np.ndarray, frame_gray: np.ndarray | None, px_per_m: float | None
     ) -> list[Track]:
-        """Advance one frame; returns the confirmed live tracks (``px_per_m`` unused)."""
-        det = as_detections(detections)
-        self._to_ref = self._to_ref @ np.linalg.inv(as_homogeneous(self.follow_camera(frame_gray)))
+        """One frame in norfair (``px_per_m`` unused); see :meth:`FollowsCamera.update`."""
+        self._to_ref = self._to_ref @ np.linalg.inv(as_homogeneous(self.last_motion))
         to_ref, from_ref = self._to_ref[:2], np.linalg.inv(self._to_ref)[:2]
         ref = apply_affine(to_ref, det[:, :2]) if len(det) else np.zeros((0, 2))
         wrapped = [
