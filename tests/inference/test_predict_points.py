@@ -116,7 +116,7 @@ def test_extraction_options_pass_through(peak_model) -> None:
 
 def test_public_api_is_exported() -> None:
     assert dotloc.inference.predict_points is predict_points
-    assert dotloc.inference.STRATEGIES == ("full", "sliding_window")
+    assert dotloc.inference.STRATEGIES == ("full", "sliding_window", "auto")
 
 
 @pytest.mark.parametrize(
