@@ -224,8 +224,6 @@ DATA: dict[str, Spec] = {
     "data.num_workers": integer(0, "4") | text("auto", "auto", "auto"),
     "data.pin_memory": optional(boolean()),
     "data.prefetch_factor": integer(1, "2"),
-    "model.channels_last": boolean(),
-    "model.compile": boolean(),
     "data.train_every_nth": integer(1, "4"),
     "data.max_samples": optional(
         integer(1, "100") | mapping_of(integer(1), "{train: 100, val: 20}")
@@ -250,6 +248,8 @@ TRAIN: dict[str, Spec] = {
     "targets.radius": integer(0, "1"),
     "targets.knn": integer(1, "3"),
     "loss.offset_weight": optional(number(0, example="0.1")),
+    "model.channels_last": boolean(),
+    "model.compile": boolean(),
 }
 
 # eval and predict: their point extraction and loaders
