@@ -64,13 +64,13 @@ LONG = {
     "long_stand_mps": 0.2,
 }
 WEAK = {**LONG, "min_length": 3, "min_confidence": 0.4}
-# Each row adds one part to the one before (the anchors' table); the first two are the tracker
-# as it was before issue 17, without and with camera-motion compensation. The sixth row was
+# Each row adds one part to the one before (the anchors' table); the first two are the max-pairs
+# tracker (assignment=max_pairs), without and with camera-motion compensation. The sixth row was
 # tracker=dotloc_plus until generator 4; the tenth is tracker=dotloc_plus now. The last four
 # are alternatives laid on the tenth.
 VARIANTS: list[tuple[str, dict, dict | None]] = [
-    ("no camera-motion compensation (as it was)", {**BASE, "compensate": None}, None),
-    ("dotloc tracker as it was (+ CMC)", dict(BASE), None),
+    ("max-pairs tracker, no camera-motion compensation", {**BASE, "compensate": None}, None),
+    ("max-pairs tracker (+ CMC)", dict(BASE), None),
     ("+ min-cost assignment (tracker=dotloc)", dict(FIXED), None),
     ("+ colour re-identification", dict(APPEARANCE), None),
     ("+ births at the frame edge from confidence (>= 0.8)", dict(EDGE), None),
@@ -469,7 +469,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     a.add_argument("--only", nargs="*", default=None, help="variant labels to run")
     a.add_argument(
         "--reference",
-        default="dotloc tracker as it was (+ CMC)",
+        default="max-pairs tracker (+ CMC)",
         help="the row the other rows' factors (Tr-nMAE, ID switches) are taken against",
     )
     a.add_argument(

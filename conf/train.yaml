@@ -2,7 +2,7 @@
 # Groups mirror the code (conf/README.md): model/ (the network), encoder/ (SMP/timm encoder),
 # loss/ (PDL or MSE), data/ (dataset and augmentation), trainer/ (Lightning Trainer arguments),
 # logger/, callbacks/, experiment/ (a whole recipe), ablation/ (a Table 4 row on top of it),
-# switch/ (one change against the recipe, for the sweeps of issue 14).
+# switch/ (one change against the recipe, for the recipe sweeps).
 defaults:
   - _self_
   - paths: default

@@ -25,7 +25,7 @@ data:
   train_crop: [512, 256]
 optimizer:
   lr: 1.0e-3            # from random initialisation 1e-3 learns much faster than the paper's 3e-4
-# One frame of reference for targets, matching and extraction (issue 14 section 2; README
+# One frame of reference for targets, matching and extraction (docs/results.md
 # "The PDL objectness geometry"): a head at x (float pixels, pixel i spanning [i, i + 1)) is
 # drawn on cell floor(x / f), whose middle is col * f + f / 2. L_obj matches peaks there
 # (loss.match_offset=center) and points are read there (extraction.offset = f / 2 = 2 px at

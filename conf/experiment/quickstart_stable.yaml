@@ -1,5 +1,5 @@
 # @package _global_
-# The quickstart with a recipe whose checkpoints are stable (issue 14 section 3): one linear
+# The quickstart with a recipe whose checkpoints are stable: one linear
 # warm-up + cosine decay over the whole run instead of the authors' per-epoch cosine (whose
 # learning rate is back at its peak at every epoch end, when validation chooses the checkpoint),
 # and an EMA of the weights that validation, checkpoints and the test use.

@@ -1,6 +1,6 @@
 # @package _global_
 # One linear warm-up (1 epoch) and one cosine decay over the run, in place of the authors'
-# per-epoch cosine (issue 14 section 3).
+# per-epoch cosine.
 variant: decay
 scheduler:
   name: warmup_cosine

@@ -1,5 +1,5 @@
 # @package _global_
-# The decay plus an EMA of the weights, as experiment=quickstart_stable (issue 14 section 3).
+# The decay plus an EMA of the weights, as experiment=quickstart_stable.
 defaults:
   - decay
   - override /callbacks: [default, ema]

@@ -1,7 +1,7 @@
 # dotloc's tracker (dotloc.tracking.Tracker defaults; src/predict.py on a video and src/track.py):
 # Hungarian matching on a 20 px gate with a cost for leaving a track unmatched (min_cost),
-# constant velocity, phase-correlation camera motion. `assignment: max_pairs` is the tracker
-# before issue 17 (it forces as many pairs as it can, which hands identities along a dense
+# constant velocity, phase-correlation camera motion. `assignment: max_pairs` is the max-pairs
+# tracker (it forces as many pairs as it can, which hands identities along a dense
 # crowd: docs/tracking.md, Results).
 name: dotloc
 max_distance: 20.0      # association gate in pixels
@@ -10,7 +10,7 @@ min_hits: 2             # detections before a track is confirmed
 motion: constant_velocity   # or static
 compensate: phase_correlation   # camera-motion compensation: phase_correlation, ecc (+ rotation), optical_flow, null
 velocity_smoothing: 0.5
-assignment: min_cost    # or max_pairs (the tracker as it was)
+assignment: min_cost    # or max_pairs (as many pairs as the gate allows)
 gate_m: null            # altitude-aware gate in metres on the ground (needs the altitude)
 new_gate_m: null        # metres, for tracks seen once (no velocity yet; with cascade: true)
 cascade: false          # tracks seen once that found nothing near search new_gate_m, unambiguous pairs only

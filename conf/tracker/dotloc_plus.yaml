@@ -1,4 +1,4 @@
-# dotloc's tracker with the parts of issue 17 that paid on the synthetic flights
+# dotloc's tracker with the parts that paid on the synthetic flights
 # (docs/tracking.md, Results; each row there adds one part):
 # - colour re-identification: each person's head and clothes colours (dotloc.tracking.appearance,
 #   sized from the altitude) weigh in the association, so neighbours who pass keep their ids;

@@ -1,5 +1,4 @@
-"""Checkpoints that are tampered, malicious, or no checkpoint at all (issue 15, items 10, 16,
-19, 20): a ``CheckpointError`` that says what the file is, never a traceback, never code run.
+"""Checkpoints that are tampered, malicious, or no checkpoint at all: a ``CheckpointError`` that says what the file is, never a traceback, never code run.
 
 * a normalisation std of 0 (or one that is no normalisation) is refused, not turned into 0 points;
 * a model config with an extra key or a wrong type (``factor: 'four'``) is a ``CheckpointError``;

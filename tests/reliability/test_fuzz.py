@@ -253,7 +253,7 @@ def test_mat_files_of_odd_structure(tmp_path, value, name) -> None:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error")  # e.g. a complex cast dropping the imaginary part
-            # repeated points are kept, with a warning (issue 15): not a lossy cast
+            # repeated points are kept, with a warning: not a lossy cast
             warnings.filterwarnings("ignore", "[^\n]*repeat the pixel", DataWarning)
             points = read_mat_points(path)
     except DataError as err:

@@ -1,4 +1,4 @@
-"""read_image on hostile files (issue 15): decompression bombs and EXIF orientation.
+"""read_image on hostile files: decompression bombs and EXIF orientation.
 
 A file that declares more pixels than the limit is refused from its header, before anything is
 decoded or allocated; photos with an EXIF orientation are turned upright, as viewers show them.

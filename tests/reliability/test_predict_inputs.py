@@ -1,4 +1,4 @@
-"""src/predict.py and src/eval.py on hostile inputs and outputs (issue 15).
+"""src/predict.py and src/eval.py on hostile inputs and outputs.
 
 Images that differ only in extension, an output folder inside the input folder, an ``out=``
 that is a file, a full disk, out-of-range extraction options and images smaller than a mask

@@ -1,4 +1,4 @@
-"""Video inputs that used to give silently wrong counts or positions (issue 15, items 7, 9, 11).
+"""Video inputs that used to give silently wrong counts or positions.
 
 * a threshold line outside the frame counted nobody, without a word;
 * telemetry in feet, milliseconds or radians with no unit in the header was read as metres,

@@ -1,4 +1,4 @@
-"""The held-out split shows as many people as the in-style test split (issue 13).
+"""The held-out split shows as many people as the in-style test split.
 
 Each held-out sequence matches the labelled heads of its in-style twin (same altitude, same
 crowd size), so the two test scores differ by style, not by how crowded the frames are.

@@ -40,7 +40,7 @@ def test_ablation_applies_tracker_changes_to_every_dotloc_row(
         tmp_path / "flights", flight_config(n_flights=1, seed=3, image_size=(160, 96)), n_frames=4
     )
     labels = [
-        "dotloc tracker as it was (+ CMC)",
+        "max-pairs tracker (+ CMC)",
         "+ unique-people merging (stitching; dotloc_plus before)",
     ]
     out = tmp_path / "ablation.json"
@@ -57,7 +57,7 @@ def test_ablation_applies_tracker_changes_to_every_dotloc_row(
     table = capsys.readouterr().out
     assert table.count("\n| ") >= 2 and labels[1] in table
     # each row's factors against the reference row (the first here): 1 for the reference
-    assert "Factors against 'dotloc tracker as it was (+ CMC)'" in table
+    assert "Factors against 'max-pairs tracker (+ CMC)'" in table
     ref = rows[0]["vs_reference"]["tr_nmae"]
     assert ref["estimate"] == 1.0 and ref["ci"] == [1.0, 1.0]
     flights = rows[1]["per_flight"]
@@ -65,7 +65,7 @@ def test_ablation_applies_tracker_changes_to_every_dotloc_row(
     with pytest.raises(SystemExit, match="--reference 'best' is not a row"):
         bench.main(["ablation", "--flights", str(tmp_path / "flights"), "--reference", "best"])
     bench.main(["ablation", "--flights", str(tmp_path / "flights"), "--only", labels[1]])
-    assert "the reference row 'dotloc tracker as it was (+ CMC)' was not run" in capsys.readouterr().out
+    assert "the reference row 'max-pairs tracker (+ CMC)' was not run" in capsys.readouterr().out
 
 
 def test_camera_residuals_on_a_tiny_flight(bench, tmp_path: Path, capsys) -> None:

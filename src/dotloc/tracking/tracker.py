@@ -14,7 +14,7 @@ Each frame:
    candidates (the same optimum as one dense Hungarian problem, and fast with a thousand
    people in a frame). ``assignment="min_cost"`` (default) charges the gate for leaving a
    track and a detection unmatched, so a pair is made only where it lowers the total cost;
-   ``"max_pairs"`` (the tracker before issue 17) made as many pairs as it could, which in a
+   ``"max_pairs"`` makes as many pairs as it can, which in a
    dense crowd hands identities along a row of neighbours whenever one person walks out of
    its gate. With ``appearance`` (:class:`~dotloc.tracking.appearance.AppearanceOptions`) and a
    colour frame, the cost is distance / gate plus the weighted colour difference of head and
