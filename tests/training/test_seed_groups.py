@@ -33,6 +33,23 @@ def test_groups_ignore_seed_and_bookkeeping() -> None:
     assert len(group_runs([_cfg(1), new], ignore=["data.test_styles"])) == 1
 
 
+def test_runs_before_and_after_the_instantiated_model_node_group_together() -> None:
+    old = _cfg(1)
+    old["model"] = {"stem": "pd", "factor": 4}
+    old["encoder"] = {"name": "resnet18", "weights": None}
+    new = _cfg(2)
+    new["encoder"] = {"name": "resnet18", "weights": None}
+    new["model"] = {"stem": "pd", "factor": 4, "_target_": "dotloc.models.build_model",
+                    "encoder": "resnet18", "encoder_weights": None, "readout": "sigmoid",
+                    "channels_last": False, "compile": False}
+    new["data"].update(pin_memory=None, prefetch_factor=2, cache="none", cache_dir=None)
+    new["callbacks"] = {"epoch_lines": {"enabled": "auto"}}
+    assert [g.members for g in group_runs([old, new])] == [[0, 1]]
+    # what the network computes still splits
+    other = {**new, "model": {**new["model"], "factor": 2}}
+    assert len(group_runs([old, other])) == 2
+
+
 def test_flatten_keeps_lists() -> None:
     assert flatten({"a": {"b": 1, "c": [1, 2]}, "d": {}}) == {"a.b": 1, "a.c": [1, 2], "d": {}}
 

@@ -44,6 +44,19 @@ IGNORED: tuple[str, ...] = (
     "callbacks.progress_bar",
     "callbacks.prediction_samples.",
     "callbacks.lap_plot.",
+    "callbacks.epoch_lines",  # console lines
+    # the encoder group's values, repeated inside the model node; the readout follows the loss
+    "model._target_",
+    "model.encoder",
+    "model.encoder_weights",
+    "model.readout",
+    # how the network and the loader run, not what they compute
+    "model.channels_last",
+    "model.compile",
+    "data.pin_memory",
+    "data.prefetch_factor",
+    "data.cache",
+    "data.cache_dir",
 )
 
 
