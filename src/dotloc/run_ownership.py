@@ -166,6 +166,17 @@ def check_writable(folder: Path, option: str) -> None:
         ) from None
 
 
+def busy_error(run_dir: Path, fd: int) -> RunDirError:
+    """The error for ``run_dir`` whose lock file (open as ``fd``) another training holds; the
+    lock file holds that process's id."""
+    holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "?"
+    return RunDirError(
+        f"{run_dir} is in use: another training (process {holder}) is writing to it. "
+        f"Wait for it to end, or train into another directory (leave hydra.run.dir "
+        f"unset for a new logs/train/runs/<date>_<time>)."
+    )
+
+
 def check_not_busy(run_dir: Path) -> None:
     """Refuse ``run_dir`` while another training holds its lock (``.lock``)."""
     lock = run_dir / ".lock"
@@ -176,12 +187,7 @@ def check_not_busy(run_dir: Path) -> None:
         try:
             fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
         except BlockingIOError:
-            holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "?"
-            raise RunDirError(
-                f"{run_dir} is in use: another training (process {holder}) is writing to it. "
-                f"Wait for it to end, or train into another directory (leave hydra.run.dir "
-                f"unset for a new logs/train/runs/<date>_<time>)."
-            ) from None
+            raise busy_error(run_dir, fd) from None
         fcntl.flock(fd, fcntl.LOCK_UN)
     finally:
         os.close(fd)

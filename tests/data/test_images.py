@@ -71,6 +71,9 @@ def test_zero_byte_and_missing(tmp_path: Path) -> None:
         read_image(empty)
     with pytest.raises(DataError, match=r"not found.*nope.jpg"):
         read_image(tmp_path / "nope.jpg")
+    (tmp_path / "frame.jpg").mkdir()
+    with pytest.raises(DataError, match=r"image file .*frame.jpg is a folder, not a file"):
+        read_image(tmp_path / "frame.jpg")
 
 
 @pytest.mark.parametrize("decoder", ["simplejpeg", "opencv"])

@@ -32,6 +32,7 @@ import cv2
 import numpy as np
 
 from dotloc.errors import ConfigError, DataError
+from dotloc.user_files import read_user_bytes
 
 try:  # optional fast path; see the module docstring
     import simplejpeg
@@ -105,12 +106,7 @@ def read_image(
     """
     limit = max_pixels_limit(max_pixels)
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise DataError(f"image file not found: {path}") from None
-    except OSError as error:
-        raise DataError(f"cannot read image file {path}: {error}") from None
+    data = read_user_bytes(path, "image file")
     if not data:
         raise DataError(
             f"image file {path} is empty (0 bytes): the copy is incomplete; copy or extract it "

@@ -29,6 +29,7 @@ from dotloc.data.registry import parse_frame_name
 from dotloc.data.upcount import read_label_tree
 from dotloc.errors import ConfigError, DataError
 from dotloc.evaluation.frames import Frame, Key
+from dotloc.user_files import read_user_bytes
 
 PathLike = os.PathLike | str
 Missing = Literal["error", "empty", "skip"]
@@ -59,12 +60,7 @@ def read_point_file(
     ``duplicates_warning``: warn when rows repeat the pixel (x, y) of an earlier row.
     """
     path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise DataError(f"{path}: file not found.") from None
-    except OSError as exc:
-        raise DataError(f"{path}: cannot be read ({exc}).") from None
+    raw = read_user_bytes(path, "point file")
     raw = raw.removeprefix(b"\xef\xbb\xbf")  # a UTF-8 BOM, as label and split files allow
     rows: list[list[float]] = []
     lines: list[int] = []

@@ -25,7 +25,7 @@ from lightning.pytorch.callbacks import Callback
 from omegaconf import DictConfig, OmegaConf
 
 from dotloc.errors import ConfigError, RunDirError
-from dotloc.run_ownership import is_first_process
+from dotloc.run_ownership import busy_error, is_first_process
 
 __all__ = [
     "RelocatedCheckpoints",
@@ -62,12 +62,7 @@ def lock_run_dir(run_dir: str | os.PathLike) -> Iterator[Path]:
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
-                holder = os.pread(fd, 64, 0).decode(errors="replace").strip() or "?"
-                raise RunDirError(
-                    f"{run_dir} is in use: another training (process {holder}) is writing to it. "
-                    f"Wait for it to end, or train into another directory (leave hydra.run.dir "
-                    f"unset for a new logs/train/runs/<date>_<time>)."
-                ) from None
+                raise busy_error(run_dir, fd) from None
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
         yield run_dir

@@ -20,7 +20,6 @@ straight down. ``src/predict.py input=<flight>.mp4 video.telemetry=<flight>.SRT`
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 from collections.abc import Iterable, Sequence
@@ -32,7 +31,7 @@ import cv2
 
 from dotloc.data.synthetic.camera import CameraPose
 from dotloc.data.synthetic.config import SyntheticConfig
-from dotloc.data.synthetic.sequence import Frame, SequenceRenderer, plan_sequences
+from dotloc.data.synthetic.sequence import Frame, flight_renderer
 from dotloc.errors import ConfigError, DataError
 
 #: Where the synthetic world's origin is put on the globe (Kraków's main square).
@@ -151,13 +150,8 @@ def render_flight_video(
     """Render flight ``index`` (1-based, a sequence of ``config``) for ``n_frames`` frames and
     write it as ``<path>.mp4`` with its ``<path>.SRT``. The renderer's frames are one second
     apart in the world; ``fps`` only sets the video's playback rate and the subtitle times."""
-    plans = plan_sequences(config)
-    if not 1 <= index <= len(plans):
-        raise ConfigError(f"flight video: sequence index {index} is outside 1..{len(plans)}.")
-    if n_frames < 2:
-        raise ConfigError(f"flight video: n_frames must be >= 2, got {n_frames}.")
-    plan = dataclasses.replace(plans[index - 1], n_frames=int(n_frames))
-    renderer = SequenceRenderer(config, plan)
+    renderer = flight_renderer(config, index, n_frames, what="flight video")
+    plan = renderer.plan
     samples = flight_telemetry(renderer.poses, renderer.px_per_m, plan.altitude)
     frames = (renderer.render(t) for t in range(plan.n_frames))
     return write_flight_video(frames, samples, path, fps)

@@ -31,14 +31,13 @@ tracker, harder than UP-COUNT-TRACK's (about 5 px per frame at 4K).
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
 
 from dotloc.data.synthetic.config import SyntheticConfig
-from dotloc.data.synthetic.sequence import Frame, SequenceRenderer, plan_sequences
+from dotloc.data.synthetic.sequence import Frame, flight_renderer
 from dotloc.errors import ConfigError
 
 FRAME_RATE = 1
@@ -72,14 +71,8 @@ def flight_config(
 
 def render_flight(config: SyntheticConfig, index: int, n_frames: int) -> Iterator[Frame]:
     """Frames of sequence ``index`` (1-based) of ``config``, flown for ``n_frames`` frames."""
-    plans = plan_sequences(config)
-    if not 1 <= index <= len(plans):
-        raise ConfigError(f"flights: sequence index {index} is outside 1..{len(plans)}.")
-    if n_frames < 2:
-        raise ConfigError(f"flights: n_frames must be >= 2, got {n_frames}.")
-    plan = dataclasses.replace(plans[index - 1], n_frames=int(n_frames))
-    renderer = SequenceRenderer(config, plan)
-    for t in range(plan.n_frames):
+    renderer = flight_renderer(config, index, n_frames)
+    for t in range(renderer.plan.n_frames):
         yield renderer.render(t)
 
 

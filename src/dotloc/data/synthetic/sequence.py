@@ -401,3 +401,16 @@ def render_sequence(
     renderer = SequenceRenderer(config, plan)
     for t in range(plan.n_frames):
         yield renderer.render(t, with_head_mask)
+
+
+def flight_renderer(
+    config: SyntheticConfig, index: int, n_frames: int, what: str = "flights"
+) -> SequenceRenderer:
+    """The renderer of sequence ``index`` (1-based) of ``config``, flown for ``n_frames``
+    frames; ``what`` names the caller in errors."""
+    plans = plan_sequences(config)
+    if not 1 <= index <= len(plans):
+        raise ConfigError(f"{what}: sequence index {index} is outside 1..{len(plans)}.")
+    if n_frames < 2:
+        raise ConfigError(f"{what}: n_frames must be >= 2, got {n_frames}.")
+    return SequenceRenderer(config, dataclasses.replace(plans[index - 1], n_frames=int(n_frames)))
