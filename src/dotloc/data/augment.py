@@ -187,37 +187,22 @@ class QuarterTurn(A.DualTransform):
             "pad_y": self.py_random.randint(0, max(0, height - turned_h)),
         }
 
-    def apply(
-        self,
-        img: np.ndarray,
-        factor: int,
-        crop_x: int,
-        crop_y: int,
-        pad_x: int,
-        pad_y: int,
-        **params: Any,
-    ) -> np.ndarray:
-        """Turn the image, then crop / pad it to its own size."""
+    def apply(self, img: np.ndarray, **params: Any) -> np.ndarray:
+        """Turn the image, then crop / pad it to its own size (offsets from
+        :meth:`get_params_dependent_on_data`)."""
         height, width = img.shape[:2]
-        turned = fgeometric.rot90(img, factor)[crop_y : crop_y + height, crop_x : crop_x + width]
+        x, y = params["crop_x"], params["crop_y"]
+        turned = fgeometric.rot90(img, params["factor"])[y : y + height, x : x + width]
         out = np.zeros_like(img)
-        out[pad_y : pad_y + turned.shape[0], pad_x : pad_x + turned.shape[1]] = turned
+        px, py = params["pad_x"], params["pad_y"]
+        out[py : py + turned.shape[0], px : px + turned.shape[1]] = turned
         return out
 
-    def apply_to_keypoints(
-        self,
-        keypoints: np.ndarray,
-        factor: int,
-        crop_x: int,
-        crop_y: int,
-        pad_x: int,
-        pad_y: int,
-        **params: Any,
-    ) -> np.ndarray:
+    def apply_to_keypoints(self, keypoints: np.ndarray, **params: Any) -> np.ndarray:
         """Turn the keypoints with the image, then shift them by the crop and pad offsets."""
-        turned = fgeometric.keypoints_rot90(keypoints, factor, params["shape"])
-        turned[:, 0] += pad_x - crop_x
-        turned[:, 1] += pad_y - crop_y
+        turned = fgeometric.keypoints_rot90(keypoints, params["factor"], params["shape"])
+        turned[:, 0] += params["pad_x"] - params["crop_x"]
+        turned[:, 1] += params["pad_y"] - params["crop_y"]
         return turned
 
     def get_transform_init_args_names(self) -> tuple[str, ...]:
