@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from dotloc.errors import DataError
-from dotloc.inference.sources import duplicate_stems, resolve_input
+from dotloc.data.sources import duplicate_stems, resolve_input
 
 from .helpers import write_rgb
 

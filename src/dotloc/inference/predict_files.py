@@ -36,11 +36,11 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from dotloc.data.images import max_pixels_limit, read_image
+from dotloc.data.sources import InputSource, common_root, output_stems, resolve_input
 from dotloc.errors import ConfigError, DataError
 from dotloc.inference.detectors import Detector
 from dotloc.inference.prediction_writer import PredictionWriter
 from dotloc.inference.prefetch import background, threaded_map
-from dotloc.inference.sources import InputSource, common_root, output_stems, resolve_input
 
 if TYPE_CHECKING:
     from dotloc.tracking.video_counter import VideoResult
@@ -142,7 +142,7 @@ def predict_images(
 
     Args:
         detector: ``detector(list of RGB uint8 images) -> list of (N, 3)`` in image pixels.
-        images: an :class:`~dotloc.inference.sources.InputSource`, a path (image, folder,
+        images: an :class:`~dotloc.data.sources.InputSource`, a path (image, folder,
             glob) or a list of image files.
         batch_size: images per detector call; within a call, images of one size run through
             the model together (a folder of mixed sizes is fine, points are always in each
@@ -158,7 +158,7 @@ def predict_images(
 
     Raises:
         DataError: an image cannot be read, two images would share their output files (see
-            :func:`~dotloc.inference.sources.output_stems`), or the disk is full
+            :func:`~dotloc.data.sources.output_stems`), or the disk is full
             (:class:`~dotloc.errors.DiskFullError`, naming the file).
     """
     if not isinstance(batch_size, int) or batch_size < 1:

@@ -22,10 +22,10 @@ from omegaconf.errors import OmegaConfBaseException
 
 from dotloc.checkpoint_path import checkpoint_option
 from dotloc.data.images import max_pixels_limit
+from dotloc.data.sources import InputSource, is_predict_output, resolve_input
 from dotloc.errors import ConfigError
 from dotloc.inference.detectors import Detector, build_detector
 from dotloc.inference.predict_files import predict_images, predict_video
-from dotloc.inference.sources import InputSource, is_predict_output, resolve_input
 from dotloc.inference.writing import write_text, writing
 
 log = logging.getLogger("dotloc.predict")

@@ -12,7 +12,7 @@ Into ``out_dir``:
   (:func:`dotloc.reporting.plots.draw_points`).
 
 ``image`` is the image's name (its path relative to the input), ``stem`` its output stem (see
-:mod:`dotloc.inference.sources`). Coordinates are original image pixels; every file holds the
+:mod:`dotloc.data.sources`). Coordinates are original image pixels; every file holds the
 same float64 values (Python's shortest exact text), so they agree exactly. Nothing is held in
 memory across images, and ``points.json`` is complete once :meth:`PredictionWriter.close` ran.
 Every file is flushed after each image, so a full disk is noticed at the image that filled it

@@ -1,11 +1,12 @@
 """Inputs of ``src/track.py`` as sequences of frames, and the detect-and-track loop.
 
 :func:`open_sequences` turns ``src/track.py``'s ``input`` into sequences of frames: a video
-file, a folder of frames (sorted by name), a MOTChallenge sequence folder (``img1/`` +
-``seqinfo.ini``, e.g. a synthetic flight or an UP-COUNT-TRACK sequence) or a folder of such
-sequences. Image and video files are told apart by the suffix lists every program shares
-(:data:`dotloc.data.images.IMAGE_SUFFIXES`, :data:`dotloc.video.video_io.VIDEO_SUFFIXES`), and
-``seqinfo.ini`` is read by :mod:`dotloc.tracking.mot`.
+file, frames (a folder sorted by name, a glob pattern, an image), a MOTChallenge sequence
+folder (``img1/`` + ``seqinfo.ini``, e.g. a synthetic flight or an UP-COUNT-TRACK sequence) or
+a folder of such sequences. Everything but the MOTChallenge layout is resolved by
+:func:`dotloc.data.sources.resolve_input`, the resolver ``src/predict.py`` uses, with its suffix
+lists (:data:`dotloc.data.images.IMAGE_SUFFIXES`, :data:`dotloc.video.video_io.VIDEO_SUFFIXES`)
+and messages; ``seqinfo.ini`` is read by :mod:`dotloc.tracking.mot`.
 
 :func:`track_sequence` runs detection and tracking frame by frame. With a
 :class:`~dotloc.tracking.video_counter.VideoCounter` (the per-frame loop of both
@@ -26,6 +27,7 @@ import cv2
 import numpy as np
 
 from dotloc.data.images import IMAGE_SUFFIXES
+from dotloc.data.sources import resolve_input
 from dotloc.errors import DataError
 from dotloc.tracking.camera_motion import IDENTITY
 from dotloc.tracking.mot import TrackSet, read_gt_sequence, read_seqinfo_fields, seqinfo_number
@@ -107,27 +109,30 @@ def mot_sequence(seq_dir: Path) -> Sequence:
 
 
 def open_sequences(path: str | Path) -> list[Sequence]:
-    """The sequences of ``input`` (see the module docs)."""
-    path = Path(path).expanduser()
-    if path.is_file():
-        if path.suffix.lower() not in VIDEO_SUFFIXES:
-            raise DataError(f"{path}: not a video ({', '.join(VIDEO_SUFFIXES)}) nor a folder.")
-        return [video_sequence(path)]
-    if not path.is_dir():
-        raise DataError(f"input {path} does not exist.")
-    if (path / "img1").is_dir() or (path / "seqinfo.ini").is_file():
-        return [mot_sequence(path)]
-    subs = sorted(p for p in path.iterdir() if p.is_dir() and (p / "img1").is_dir())
-    if subs:
-        return [mot_sequence(p) for p in subs]
-    files = _images(path)
-    if not files:
+    """The sequences of ``input`` (see the module docs): a MOTChallenge sequence or a folder of
+    them, else what :func:`~dotloc.data.sources.resolve_input` finds (a video, or the frames of
+    an image, a folder or a glob pattern, as one sequence)."""
+    folder = Path(path).expanduser()
+    if folder.is_dir():
+        if (folder / "img1").is_dir() or (folder / "seqinfo.ini").is_file():
+            return [mot_sequence(folder)]
+        subs = sorted(p for p in folder.iterdir() if p.is_dir() and (p / "img1").is_dir())
+        if subs:
+            return [mot_sequence(p) for p in subs]
+    try:
+        source = resolve_input(path)
+    except DataError:
+        if not folder.is_dir():
+            raise
         raise DataError(
-            f"{path}: no frames: expected a video, a folder of images "
+            f"{folder}: no frames: expected a video, a folder of images "
             f"({', '.join(IMAGE_SUFFIXES)}), a MOTChallenge sequence (img1/ + seqinfo.ini) or a "
-            "folder of sequences."
-        )
-    return [frames_sequence(files, path.name)]
+            "folder of sequences; track one video at a time (input=<file>)."
+        ) from None
+    if source.kind == "video":
+        return [video_sequence(source.files[0])]
+    name = folder.name if folder.is_dir() else source.root.name or "frames"
+    return [frames_sequence(list(source.files), name)]
 
 
 @dataclass
