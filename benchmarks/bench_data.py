@@ -10,8 +10,8 @@ folder, then, in one process with one OpenCV / torch thread (what a DataLoader w
    Gaussian targets (dotloc.targets.gaussian_targets on CPU);
 4. the DotDataset end to end, and through a DataLoader with ``--workers`` processes;
 5. the verdict, last: samples/s of one loader worker with the default recipe
-   (conf/data/upcount.yaml: photometric augmentation on the device, mosaic partners from the
-   batch, uint8 batches) against all augmentation on the CPU (photometric=cpu, partners drawn
+   (conf/data/upcount.yaml: photometric augmentation on the device, uint8 batches; and, opt-in,
+   mosaic partners from the batch) against all augmentation on the CPU (photometric=cpu, partners drawn
    from the whole set and decoded, float32 normalised in the worker), the two measured in
    alternating batches of the same frames so that a machine shared with other work slows both
    alike. The device photometric time is measured on CPU tensors and printed on its own line; it
@@ -228,25 +228,37 @@ def recipe() -> dict:
 
 
 def verdict(root: Path, rounds: int, batch: int) -> str:
-    """Per-worker samples/s, default recipe vs all augmentation on the CPU, interleaved."""
+    """Per-worker samples/s, default recipe vs all augmentation on the CPU, interleaved; also
+    the opt-in mosaic partners from the batch (one decode a sample)."""
     options = recipe()
     common = {"batch_size": batch, "num_workers": 0, "frame_size": FRAME}
-    new = DotDataModule("upcount", root, NETWORK, MASK, **common, **options)
-    cpu_options = {
-        "augment": {**options["augment"], "photometric": "cpu"},
-        "mosaic": {**options["mosaic"], "partners": "dataset"},
+
+    def variant(photometric: str, partners: str) -> dict:
+        return {
+            "augment": {**options["augment"], "photometric": photometric},
+            "mosaic": {**options["mosaic"], "partners": partners},
+        }
+
+    default = (options["augment"].get("photometric", "device"), options["mosaic"].get("partners", "dataset"))
+    paths = {
+        "old": ("all augmentation on the CPU", ("cpu", "dataset")),
+        "new": ("default recipe", default),
+        "batch": ("device photometric, partners from the batch", ("device", "batch")),
     }
-    old = DotDataModule("upcount", root, NETWORK, MASK, **common, **cpu_options)
-    new_set, old_set = new.build_dataset("train"), old.build_dataset("train")
-    photometric = new.device_photometric()
-    n = len(new_set)
+    modules = {
+        name: DotDataModule("upcount", root, NETWORK, MASK, **common, **variant(*choice))
+        for name, (_, choice) in paths.items()
+    }
+    sets = {name: module.build_dataset("train") for name, module in modules.items()}
+    photometric = modules["new"].device_photometric()
+    n = len(sets["new"])
     rng = np.random.default_rng(0)
-    seconds = {"new": 0.0, "old": 0.0, "device": 0.0}
-    collate_samples(new_set.__getitems__(list(range(min(n, batch)))))  # warm up both paths
-    collate_samples(old_set.__getitems__([0]))
+    seconds = dict.fromkeys([*paths, "device"], 0.0)
+    for dataset in sets.values():  # warm up every path
+        collate_samples(dataset.__getitems__(list(range(min(n, batch)))))
     for _ in range(rounds):
         indices = [int(i) for i in rng.permutation(n)[:batch]]
-        for name, dataset in (("old", old_set), ("new", new_set)):
+        for name, dataset in sets.items():
             start = time.perf_counter()
             out = collate_samples(dataset.__getitems__(indices))
             seconds[name] += time.perf_counter() - start
@@ -257,16 +269,14 @@ def verdict(root: Path, rounds: int, batch: int) -> str:
     rate = {name: samples / value for name, value in seconds.items()}
     print(
         f"\nVerdict: {rounds} alternating rounds of one batch of {batch} 4K samples per path, "
-        f"one thread ({os.cpu_count()} CPU cores, shared):"
+        f"one thread ({os.cpu_count()} CPU cores):"
     )
-    print(
-        f"  all augmentation on the CPU (photometric=cpu, mosaic partners=dataset, float32): "
-        f"{1000 / rate['old']:7.1f} ms/sample"
-    )
-    print(
-        f"  default recipe (photometric=device, mosaic partners=batch, uint8):              "
-        f"{1000 / rate['new']:7.1f} ms/sample"
-    )
+    for name, (label, (phot, partners)) in paths.items():
+        print(
+            f"  {label} (photometric={phot}, mosaic partners={partners}): "
+            f"{1000 / rate[name]:7.1f} ms/sample, {rate[name]:.2f} samples/s, "
+            f"{rate[name] / rate['old']:.2f}x"
+        )
     print(
         f"  device photometric, here on CPU tensors (one thread; on the GPU in training, "
         f"not in the worker figure): {1000 / rate['device']:7.1f} ms/sample"

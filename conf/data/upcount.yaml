@@ -30,8 +30,10 @@ train_crop: null             # [w, h]: train on random crops of this size at nat
 mosaic:
   p: 0.8
   split_range: [0.3, 0.7]
-  partners: batch            # batch: the 3 partners are other frames of the same batch (one
-                             # decode a sample); dataset: drawn from the whole set (4 decodes)
+  partners: dataset          # dataset: drawn from the whole set (up to 4 decodes a sample);
+                             # batch: other frames of the same batch (one decode a sample; it
+                             # costs the quickstart 3.5 in-style / 5.6 held-out L-mAP:
+                             # docs/results.md "Photometric augmentation on the device")
 augment:
   enabled: true
   photometric: device        # device: noise, colour, gamma on the uint8 batch on the GPU (same
