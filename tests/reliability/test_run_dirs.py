@@ -3,7 +3,7 @@
 - ``resume=`` on a copy of a run writes into the copy only, whatever absolute paths the copied
   config.yaml and checkpoint hold;
 - a resume that fails (a bad override, or an error in training) leaves a finished run's record
-  as it was;
+  unchanged;
 - one training per run directory (a lock), and a new training only into an unused one;
 - ``resume=`` takes value overrides such as ``test=false``;
 - a full disk while training is named as such (the file, its size, the space left);
@@ -151,7 +151,7 @@ def test_a_resume_failing_in_training_keeps_the_finished_record(
 
     after = json.loads((copy / "run.json").read_text())
     attempt = after.pop("last_attempt")
-    assert after == before  # status finished, test metrics and all, as it was
+    assert after == before  # status finished, test metrics and all, unchanged
     assert attempt["status"] == "failed" and label.name in attempt["error"]
     assert (copy / "metrics.json").read_text() == (finished_run / "metrics.json").read_text()
 

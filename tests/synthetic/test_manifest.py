@@ -74,7 +74,7 @@ def test_a_set_of_other_options_is_refused_naming_them_or_regenerated_on_request
     with pytest.raises(DataError, match=r"made with other options \(jpeg_quality: 92 here, 70 "
                        r"requested\).*\+data.synthetic.regenerate=true"):
         ensure_synthetic(root, changed, workers=1, progress=False)
-    assert is_current(root, config)  # kept as it was
+    assert is_current(root, config)  # kept unchanged
     ensure_synthetic(root, {**ONE, "jpeg_quality": 70, "regenerate": True}, workers=1, progress=False)
     assert read_manifest(root)["params"]["jpeg_quality"] == 70
     assert is_current(root, changed) and not is_current(root, config)

@@ -145,7 +145,7 @@ def export_onnx(
     """Write ``model`` (a DotNet, normalisation set) to ``path`` as ONNX, batch dynamic.
 
     Args:
-        model: the network; it is exported in eval mode and left as it was.
+        model: the network; it is exported in eval mode and left unchanged.
         path: the ``.onnx`` file to write.
         height, width: the input size the graph is traced at (and fixed to, unless
             ``dynamic_hw``).

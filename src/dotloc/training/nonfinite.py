@@ -66,7 +66,7 @@ class NonFiniteGuard(Callback):
         self, trainer: L.Trainer, pl_module: L.LightningModule, checkpoint: dict[str, Any]
     ) -> None:
         name = first_nonfinite((checkpoint.get("state_dict") or {}).items())
-        if name is not None:  # raising here keeps the file on disk as it was
+        if name is not None:  # raising here keeps the file on disk unchanged
             self._stop(trainer, name, "while saving a checkpoint (not written)")
 
     def on_load_checkpoint(

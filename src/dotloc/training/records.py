@@ -15,7 +15,7 @@ Every run directory gets:
 (:func:`dotloc.evaluation.scores.summary_keys`: L-mAP, L-AP@5..20, F1@5, MAE).
 
 A failed or interrupted attempt to continue a finished run (``resume=``) leaves that run's
-record as it was and notes the attempt under ``last_attempt``.
+record unchanged and notes the attempt under ``last_attempt``.
 """
 
 from __future__ import annotations

@@ -244,7 +244,7 @@ def train(cfg: DictConfig) -> dict[str, Any]:
     Everything that can be checked is checked before the run directory is touched: the
     options' types, the config, the run directory (locked; a new run needs an unused one), every
     split the run will read (non-empty), the model and the Trainer. A resumed run writes only
-    inside its directory, and a failed attempt leaves a finished run's record as it was.
+    inside its directory, and a failed attempt leaves a finished run's record unchanged.
     """
     ckpt_path = None
     if cfg.get("resume"):
