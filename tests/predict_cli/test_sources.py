@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dotloc.errors import DataError
 from dotloc.data.sources import duplicate_stems, resolve_input
+from dotloc.errors import DataError
 
 from .helpers import write_rgb
 
