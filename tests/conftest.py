@@ -53,6 +53,15 @@ TINY_SYNTHETIC = {
     "seed": 3,
 }
 
+#: The smallest synthetic set: one sequence of one frame per split (manifest and lock tests).
+ONE_FRAME_SYNTHETIC = {
+    "n_train_sequences": 1,
+    "n_val_sequences": 1,
+    "n_test_sequences": 1,
+    "frames_per_sequence": 1,
+    "eval_frames_per_sequence": 1,
+}
+
 
 @pytest.fixture(autouse=True)
 def _seed() -> None:

@@ -13,16 +13,10 @@ from dotloc.data.synthetic import ensure_synthetic, is_current, read_manifest
 from dotloc.data.synthetic.config import SyntheticConfig
 from dotloc.errors import DataError
 
+from ..conftest import ONE_FRAME_SYNTHETIC
 from .conftest import ROOT
 
-ONE = {
-    "n_train_sequences": 1,
-    "n_val_sequences": 1,
-    "n_test_sequences": 1,
-    "frames_per_sequence": 1,
-    "eval_frames_per_sequence": 1,
-    "seed": 4,
-}
+ONE = {**ONE_FRAME_SYNTHETIC, "seed": 4}
 
 READER = """
 import sys, time

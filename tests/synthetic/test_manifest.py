@@ -23,14 +23,9 @@ from dotloc.data.synthetic import generate as generate_module
 from dotloc.data.synthetic.manifest import MARKER
 from dotloc.errors import DataError
 
-ONE = {
-    "n_train_sequences": 1,
-    "n_val_sequences": 1,
-    "n_test_sequences": 1,
-    "frames_per_sequence": 1,
-    "eval_frames_per_sequence": 1,
-    "seed": 9,
-}
+from ..conftest import ONE_FRAME_SYNTHETIC
+
+ONE = {**ONE_FRAME_SYNTHETIC, "seed": 9}
 
 
 @pytest.fixture(scope="module")
