@@ -32,7 +32,7 @@ mosaic:
   split_range: [0.3, 0.7]
   partners: dataset          # dataset: drawn from the whole set (up to 4 decodes a sample);
                              # batch: other frames of the same batch (one decode a sample; it
-                             # costs the quickstart 3.5 in-style / 5.6 held-out L-mAP:
+                             # costs the quickstart 7.0 in-style / 9.4 held-out L-mAP:
                              # docs/results.md "Photometric augmentation on the device")
 augment:
   enabled: true

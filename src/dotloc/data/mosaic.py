@@ -14,8 +14,8 @@ three distinct other frames, each uniformly distributed over the set (a batch is
 random subset of it); what changes is that they are frames of the same gradient step, so one
 frame can appear in up to four samples of a batch (its own, and as a partner), and a batch of
 fewer than four samples falls back to ``dataset``. That costs accuracy: the quickstart trained
-with ``batch`` lost 3.5 in-style and 5.6 held-out L-mAP against ``dataset`` (3 seeds, both
-intervals exclude 0), so ``dataset`` is every recipe's default and ``batch`` an option for
+with ``batch`` lost 7.0 in-style and 9.4 held-out L-mAP against ``dataset`` (3 seeds, both
+intervals exclude 0; docs/results.md), so ``dataset`` is every recipe's default and ``batch`` an option for
 decode-bound 4K training. Either way a mosaic is a function of the
 seed, the epoch and the sample (and, with ``batch``, the batch's samples), never of the loader
 worker that builds it.
