@@ -115,6 +115,9 @@ class DotDataModule(LightningDataModule):
             one batch, so tiny sets still train).
         test_styles: synthetic set: ``in_style`` tests on ``test.txt`` (the style families
             training uses), ``held_out`` on ``test_held_out.txt`` (families training never sees).
+        stream: synthetic set only: training frames rendered afresh every epoch in the loader
+            workers (:class:`~dotloc.data.synthetic.stream.StreamOptions` fields), in place of
+            the set's training split; validation and test read the set's files. None: the files.
     """
 
     def __init__(
@@ -147,6 +150,7 @@ class DotDataModule(LightningDataModule):
         prefetch_factor: int = 2,
         cache: str = "none",
         cache_dir: str | Path | None = None,
+        stream: Mapping[str, Any] | None = None,
     ) -> None:
         super().__init__()
         spec = get_dataset(dataset)  # raises a ConfigError naming the known datasets
@@ -206,6 +210,7 @@ class DotDataModule(LightningDataModule):
         self.synthetic = dict(synthetic or {})
         self.drop_last = bool(drop_last)
         self.test_styles = _test_styles(dataset, test_styles)
+        self.stream = _stream_options(dataset, stream)
         self.datasets: dict[str, DotDataset] = {}
         self._resume_epoch = 0
         self.save_hyperparameters()
@@ -340,6 +345,12 @@ class DotDataModule(LightningDataModule):
 
     def _reader(self, split: str, issues: IssueLog) -> Dataset:
         limit = self._limit(split)
+        if split == "train" and self.stream is not None:
+            from dotloc.data.synthetic.stream import SyntheticStream  # the generator, on demand
+
+            self._data_root()  # validation and test read the set's files: generate them first
+            config = synthetic_config(self.synthetic)
+            return SyntheticStream(config, self.stream, limit=limit)
         if split == "predict":
             if self.predict_path is None:
                 raise ConfigError("data.predict_path: set it to a folder, glob or file of images")
@@ -372,10 +383,15 @@ class DotDataModule(LightningDataModule):
         order: dict[str, Any] = {"shuffle": False}
         if shuffle:  # order and worker seeds from (seed, epoch) alone: resumed runs repeat them
             seed = dataset.random.seed
-            order = {
-                "sampler": EpochSampler(dataset, seed, self._fit_epoch()),
-                "generator": torch.Generator().manual_seed(seed),
-            }
+            stream = _stream_of(dataset)
+            sampler = (
+                EpochSampler(dataset, seed, self._fit_epoch())
+                if stream is None
+                else stream_sampler(
+                    dataset, stream, seed, self._fit_epoch(), batch_size, self.num_workers
+                )
+            )
+            order = {"sampler": sampler, "generator": torch.Generator().manual_seed(seed)}
         return DataLoader(
             dataset,
             batch_size=batch_size,
@@ -468,3 +484,44 @@ def _test_styles(dataset: str, test_styles: str) -> str:
             f"{dataset} has one test split (leave data.test_styles at in_style)"
         )
     return test_styles
+
+
+def _stream_options(dataset: str, stream: Mapping[str, Any] | None) -> Any:
+    """``data.stream`` checked: None, or options of the synthetic set's stream."""
+    if stream is None:
+        return None
+    if dataset != "synthetic":
+        raise ConfigError(
+            f"data.stream: fresh frames are rendered for the synthetic set only, not {dataset}; "
+            "remove data.stream (or use data=synthetic_stream)"
+        )
+    from dotloc.data.synthetic.stream import StreamOptions
+
+    return StreamOptions.from_mapping(stream)
+
+
+def synthetic_config(options: Mapping[str, Any]) -> Any:
+    """The synthetic set's generator options (``data.synthetic``, without ``regenerate``) as a
+    SyntheticConfig."""
+    from dotloc.data.synthetic.config import SyntheticConfig
+
+    return SyntheticConfig.from_mapping({k: v for k, v in options.items() if k != "regenerate"})
+
+
+def _stream_of(dataset: Dataset) -> Any:
+    """The SyntheticStream under a training dataset (through its mosaic), or None."""
+    source = dataset
+    while source is not None:
+        if hasattr(source, "partner_pool"):
+            return source
+        source = getattr(source, "source", None)
+    return None
+
+
+def stream_sampler(
+    dataset: Dataset, stream: Any, seed: int, epoch: int, batch_size: int, workers: int
+) -> EpochSampler:
+    """The training order of a stream (:class:`~dotloc.data.synthetic.stream.StreamSampler`)."""
+    from dotloc.data.synthetic.stream import StreamSampler
+
+    return StreamSampler(dataset, stream, seed, epoch, batch_size, workers)

@@ -299,6 +299,12 @@ def _upright(image: np.ndarray, orientation: int) -> np.ndarray:
     return np.ascontiguousarray(turned)
 
 
+def decode_jpeg(data: bytes, name: str = "JPEG data", decoder: str | None = None) -> np.ndarray:
+    """JPEG bytes as an H x W x 3 uint8 RGB array, with the decoder :func:`read_image` uses
+    (``name`` names the data in errors)."""
+    return _read_jpeg(data, Path(name), decoder or jpeg_decoder())
+
+
 def _read_jpeg(data: bytes, path: Path, decoder: str) -> np.ndarray:
     if decoder not in ("simplejpeg", "opencv"):
         raise DataError(f"unknown JPEG decoder {decoder!r}; use 'simplejpeg' or 'opencv'")

@@ -213,11 +213,16 @@ class MosaicDataset(Dataset):
         }
 
     def _partners(self, index: int, rng: np.random.Generator) -> list[dict[str, Any]]:
-        """Three other samples, distinct when the set has them; unreadable ones replaced (skip)."""
+        """Three other samples, distinct when the set has them; unreadable ones replaced (skip).
+        A source with a ``partner_pool(index)`` (:class:`~dotloc.data.synthetic.stream.SyntheticStream`)
+        names the candidates; any other source offers all its samples."""
         n = len(self.source)
-        others = np.delete(np.arange(n), index)
+        pool = getattr(self.source, "partner_pool", None)  # a stream: frames it renders anyway
+        others = pool(index) if callable(pool) else np.delete(np.arange(n), index)
         if len(others) >= 3:
             candidates = rng.choice(others, size=min(13, len(others)), replace=False)
+        elif callable(pool):  # a small pool: with replacement, the base itself included
+            candidates = rng.choice(np.append(others, index), size=13)
         else:  # tiny sets: draw with replacement, the base itself included
             candidates = rng.integers(0, n, size=13)
         partners: list[dict[str, Any]] = []

@@ -117,7 +117,7 @@ def sequence_name(index: int) -> str:
     return f"{index:04d}"
 
 
-def _draw_plan(config: SyntheticConfig, index: int) -> tuple[float, int]:
+def draw_plan(config: SyntheticConfig, index: int) -> tuple[float, int]:
     """Altitude (0.1 m steps) and per-view crowd size of sequence ``index``."""
     rng = np.random.default_rng([config.seed, index, 0])
     low, high = config.altitude_range
@@ -144,7 +144,7 @@ def plan_sequences(config: SyntheticConfig) -> list[SequencePlan]:
     crowd sizes and of altitudes.
     """
     n = config.n_sequences
-    drawn = [_draw_plan(config, i) for i in range(1, n + 1)]
+    drawn = [draw_plan(config, i) for i in range(1, n + 1)]
     quota = {
         "train": config.n_train_sequences,
         "val": config.n_val_sequences,
