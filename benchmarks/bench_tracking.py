@@ -10,6 +10,12 @@ on that frame through ``predict_points``, for the ratio tracker / network on the
 ``camera``: on synthetic flights, how far each standing person lands from where the next
 frame shows them under each camera-motion estimate (phase correlation, ECC, optical flow).
 
+``detection``: on one or more sets of flights, a checkpoint's detections at its operating
+threshold against the flights' ground truth: recall and precision at ``--radius`` px per flight
+and pooled (95 % interval by resampling flights), points against people per frame, and how the
+confidences separate true from false points (AUROC, ECE;
+:mod:`dotloc.evaluation.calibration`). Prints a Markdown table and writes ``--json``.
+
 ``ablation``: on synthetic flights (``python -m dotloc.data.synthetic.flights``), detections
 simulated from the ground truth (:mod:`dotloc.tracking.simulate`) or, with ``--ckpt``, from a
 trained checkpoint, the tracker variants of
@@ -21,6 +27,8 @@ trained checkpoint, the tracker variants of
     python benchmarks/bench_tracking.py camera --flights data/flights
     python benchmarks/bench_tracking.py ablation --flights data/flights
     python benchmarks/bench_tracking.py ablation --flights data/flights --ckpt best.ckpt
+    python benchmarks/bench_tracking.py detection --flights data/flights data/flights_b \\
+        --ckpt best.ckpt --radius 10 --json detection.json
 """
 
 from __future__ import annotations
@@ -30,6 +38,7 @@ import json
 import platform
 import statistics
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -194,12 +203,22 @@ def run_speed(args: argparse.Namespace) -> dict:
     return result
 
 
-def network_detections(ckpt: str, sequences: list) -> dict[str, list[np.ndarray]]:
-    """Each sequence's detections (N, 3) per frame from checkpoint ``ckpt`` (its own
-    extraction settings), computed once and shared by every variant."""
+def checkpoint_detector(ckpt: str) -> tuple[Callable, dict]:
+    """The detector of checkpoint ``ckpt`` with its own extraction settings (its operating
+    threshold) and what it is (``info``: kind, path, device, threshold, ...)."""
     from dotloc.inference.predict_task import detector_from_config
 
-    detector, _info = detector_from_config({"ckpt": ckpt, "device": "auto"})
+    return detector_from_config({"ckpt": ckpt, "device": "auto"})
+
+
+def network_detections(
+    ckpt: str, sequences: list, detector: Callable | None = None
+) -> dict[str, list[np.ndarray]]:
+    """Each sequence's detections (N, 3) per frame from checkpoint ``ckpt`` (its own
+    extraction settings), computed once and shared by every variant. ``detector`` (a list of
+    RGB frames to a list of (N, 3) arrays) replaces the checkpoint's."""
+    if detector is None:
+        detector, _info = checkpoint_detector(ckpt)
     out = {}
     for seq in sequences:
         out[seq.name] = [
@@ -401,6 +420,96 @@ def run_camera(args: argparse.Namespace) -> list[dict]:
     return rows
 
 
+def flight_frames(seq, detections: list[np.ndarray]) -> list:
+    """The evaluation frames of one flight: its ground-truth points (x, y of the ``gt.txt``
+    rows) and ``detections`` of each frame."""
+    from dotloc.evaluation.frames import Frame
+
+    frames = seq.gt.by_frame()
+    if len(detections) != len(frames):
+        raise SystemExit(
+            f"{seq.name}: {len(detections)} frames read but seqLength is {len(frames)}; "
+            "check the flight's img1/ against its seqinfo.ini."
+        )
+    return [
+        Frame(seq.name, t, frames[t - 1][:, 2:4], detections[t - 1])
+        for t in range(1, len(frames) + 1)
+    ]
+
+
+DETECTION_HEADER = (
+    "| flight set / flight | frames | people / frame | points / frame | recall [95 %] "
+    "| precision [95 %] | F1 | AUROC (TP vs FP) | ECE |\n"
+    "|---|---:|---:|---:|---:|---:|---:|---:|---:|"
+)
+
+
+def _cell(value: float | None, digits: int = 3) -> str:
+    return "n/a" if value is None else f"{value:.{digits}f}"
+
+
+def detection_row(label: str, s, intervals: bool) -> str:
+    """One Markdown row of a :class:`~dotloc.evaluation.calibration.DetectionCalibration`."""
+
+    def rate(value: float, ci) -> str:
+        return f"{value:.3f} [{ci.low:.3f}, {ci.high:.3f}]" if intervals else f"{value:.3f}"
+
+    return (
+        f"| {label} | {s.n_frames} | {s.people_per_frame:.1f} | {s.points_per_frame:.1f} | "
+        f"{rate(s.recall, s.recall_ci)} | {rate(s.precision, s.precision_ci)} | {s.f1:.3f} | "
+        f"{_cell(s.auroc)} | {_cell(s.ece)} |"
+    )
+
+
+def run_detection(args: argparse.Namespace, detector: Callable | None = None) -> dict:
+    """Detection recall and precision at ``--radius`` px at the checkpoint's operating
+    threshold, per flight and pooled over each ``--flights`` root (intervals by resampling
+    flights), and how its confidences separate true from false points (AUROC, ECE, the
+    reliability table). ``detector`` replaces the checkpoint's (tests)."""
+    from dotloc.evaluation.bootstrap import Resampling
+    from dotloc.evaluation.calibration import score_detections
+    from dotloc.tracking.run import open_sequences
+
+    info: dict = {"kind": "custom"}
+    if detector is None:
+        detector, info = checkpoint_detector(args.ckpt)
+    resampling = Resampling(n_boot=args.n_boot, seed=args.seed)
+    sets, rows = [], []
+    for root in args.flights:
+        sequences = [s for s in open_sequences(root) if s.gt is not None]
+        if not sequences:
+            raise SystemExit(f"--flights {root}: no sequence with gt/gt.txt there.")
+        detections = network_detections(args.ckpt, sequences, detector)
+        frames = [f for seq in sequences for f in flight_frames(seq, detections[seq.name])]
+        scores = score_detections(frames, args.radius, args.bins, resampling)
+        pooled = scores.as_dict()
+        per_flight = pooled.pop("per_sequence")
+        sets.append(
+            {
+                "flights": str(root),
+                "n_flights": len(sequences),
+                **pooled,
+                "per_flight": [{"flight": k, **v} for k, v in per_flight.items()],
+            }
+        )
+        rows.append(detection_row(f"**{root}** ({len(sequences)} flights)", scores, True))
+        rows.extend(
+            detection_row(f"{root} / {name}", s, False) for name, s in scores.per_sequence.items()
+        )
+    print(f"\nDetections at {args.radius:g} px, operating threshold {info.get('threshold')}:\n")
+    print(DETECTION_HEADER)
+    print("\n".join(rows), flush=True)
+    return {
+        "radius": args.radius,
+        "ckpt": args.ckpt,
+        "operating_threshold": info.get("threshold"),
+        "detector": info,
+        "n_boot": args.n_boot,
+        "cpu": cpu_name(),
+        "flight_sets": sets,
+    }
+
+
 def tracker_changes(pairs: list[str]) -> dict[str, float]:
     """``--tracker max_distance=12 edge_confidence=0.6``: numeric options of every row's tracker."""
     import inspect
@@ -488,7 +597,18 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     )
     c = sub.add_parser("camera", help="camera-motion residuals on synthetic flights")
     c.add_argument("--flights", required=True, help="folder of MOTChallenge flight sequences")
-    for q in (s, a, c):
+    d = sub.add_parser(
+        "detection", help="detection recall / precision at a radius and confidence calibration"
+    )
+    d.add_argument(
+        "--flights", required=True, nargs="+", help="one or more folders of flight sequences"
+    )
+    d.add_argument("--ckpt", required=True, help="the checkpoint to detect with")
+    d.add_argument("--radius", type=float, default=10.0, help="matching radius in pixels")
+    d.add_argument("--bins", type=int, default=10, help="confidence bins of the ECE")
+    d.add_argument("--n-boot", type=int, default=1000, help="bootstrap replicates")
+    d.add_argument("--seed", type=int, default=0, help="bootstrap seed")
+    for q in (s, a, c, d):
         q.add_argument("--json", type=Path, default=None, help="also write the results here")
     return p.parse_args(argv)
 
@@ -499,6 +619,8 @@ def main(argv: list[str] | None = None) -> None:
     if args.command == "speed":
         result = run_speed(args)
         print(json.dumps(result, indent=2))
+    elif args.command == "detection":
+        result = run_detection(args)
     elif args.command == "camera":
         print(
             "| flight | rotation per frame (deg, median) "

@@ -1,0 +1,116 @@
+"""benchmarks/bench_tracking.py detection: recall, precision and calibration on tiny flights."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dotloc.data.synthetic.flights import flight_config, write_flights
+from dotloc.tracking.mot import read_gt_sequence
+from tests.conftest import load_benchmark
+
+FAR = (-100.0, -100.0)  # a false point farther than the radius from everyone
+
+
+@pytest.fixture(scope="module")
+def bench():
+    return load_benchmark("bench_tracking")
+
+
+@pytest.fixture(scope="module")
+def flight_sets(tmp_path_factory) -> list[Path]:
+    root = tmp_path_factory.mktemp("flight_sets")
+    sets = []
+    for name, n, seed in (("a", 2, 3), ("b", 1, 4)):
+        write_flights(root / name, flight_config(n, seed=seed, image_size=(160, 96)), n_frames=3)
+        sets.append(root / name)
+    return sets
+
+
+def gt_frames(root: Path) -> list[np.ndarray]:
+    """Every frame's GT points (x, y), flights in name order."""
+    out = []
+    for seq in sorted(p for p in root.iterdir() if (p / "img1").is_dir()):
+        out.extend(rows[:, 2:4] for rows in read_gt_sequence(seq).by_frame())
+    return out
+
+
+class MissOneAddOne:
+    """Detects the GT of each frame in turn but its first person (0.9) and adds a false point
+    (0.1) far from everyone."""
+
+    def __init__(self, frames: list[np.ndarray]) -> None:
+        self.frames = iter(frames)
+
+    def __call__(self, images: list[np.ndarray]) -> list[np.ndarray]:
+        assert len(images) == 1 and images[0].ndim == 3
+        gt = next(self.frames)[1:]
+        points = np.column_stack([gt, np.full(len(gt), 0.9)])
+        return [np.vstack([points, [[*FAR, 0.1]]])]
+
+
+def expected(frames: list[np.ndarray]) -> tuple[int, int, int]:
+    people = sum(len(f) for f in frames)
+    tp = sum(max(len(f) - 1, 0) for f in frames)
+    return tp, len(frames), people - tp
+
+
+def test_detection_scores_each_flight_set_and_flight(bench, flight_sets, capsys) -> None:
+    all_frames = [f for root in flight_sets for f in gt_frames(root)]
+    args = bench.parse_args(
+        ["detection", "--flights", *map(str, flight_sets), "--ckpt", "unused.ckpt",
+         "--n-boot", "50"]
+    )  # fmt: skip
+    result = bench.run_detection(args, detector=MissOneAddOne(all_frames))
+    assert result["radius"] == 10.0 and len(result["flight_sets"]) == 2
+    for root, fs in zip(flight_sets, result["flight_sets"], strict=True):
+        frames = gt_frames(root)
+        tp, fp, fn = expected(frames)
+        assert tp > 0
+        assert (fs["tp"], fs["fp"], fs["fn"]) == (tp, fp, fn)
+        assert fs["recall"] == pytest.approx(tp / (tp + fn))
+        assert fs["precision"] == pytest.approx(tp / (tp + fp))
+        assert fs["points_per_frame"] == pytest.approx((tp + fp) / len(frames))
+        assert fs["people_per_frame"] == pytest.approx((tp + fn) / len(frames))
+        assert fs["auroc"] == pytest.approx(1.0)  # every true point at 0.9, every false at 0.1
+        assert fs["ece"] == pytest.approx(0.1)  # |1 - 0.9| and |0 - 0.1| in every bin
+        low, high = fs["recall_ci95"]["ci"]
+        assert low <= fs["recall"] <= high and fs["recall_ci95"]["unit"] == "sequence"
+        assert fs["recall_ci95"]["n_units"] == fs["n_flights"] == len(fs["per_flight"])
+        assert sum(f["tp"] for f in fs["per_flight"]) == tp
+        assert all(f["n_frames"] == 3 for f in fs["per_flight"])
+    table = capsys.readouterr().out
+    assert "| flight set / flight | frames |" in table
+    assert table.count(f"**{flight_sets[0]}** (2 flights)") == 1
+    assert table.count(f"| {flight_sets[0]} / ") == 2 and table.count(f"| {flight_sets[1]} / ") == 1
+
+
+def test_detection_command_writes_json(bench, flight_sets, tmp_path, monkeypatch, capsys) -> None:
+    frames = gt_frames(flight_sets[1])
+    monkeypatch.setattr(
+        bench, "checkpoint_detector", lambda ckpt: (MissOneAddOne(frames), {"threshold": 0.35})
+    )
+    out = tmp_path / "detection.json"
+    bench.main(
+        ["detection", "--flights", str(flight_sets[1]), "--ckpt", "x.ckpt", "--radius", "5",
+         "--n-boot", "20", "--json", str(out)]
+    )  # fmt: skip
+    result = json.loads(out.read_text())
+    assert result["operating_threshold"] == 0.35 and result["radius"] == 5.0
+    (fs,) = result["flight_sets"]
+    assert (fs["tp"], fs["fp"], fs["fn"]) == expected(frames)
+    assert len(fs["reliability"]) == 10 and fs["reliability"][9]["fraction_true"] == 1.0
+    assert "operating threshold 0.35" in capsys.readouterr().out
+
+
+def test_detection_refuses_frames_without_ground_truth(bench, tmp_path) -> None:
+    import cv2
+
+    (tmp_path / "frames").mkdir()
+    cv2.imwrite(str(tmp_path / "frames" / "000001.jpg"), np.zeros((32, 48, 3), np.uint8))
+    args = bench.parse_args(["detection", "--flights", str(tmp_path / "frames"), "--ckpt", "x"])
+    with pytest.raises(SystemExit, match="frames: no sequence with gt/gt.txt"):
+        bench.run_detection(args, detector=MissOneAddOne([]))
