@@ -114,3 +114,31 @@ def test_detection_refuses_frames_without_ground_truth(bench, tmp_path) -> None:
     args = bench.parse_args(["detection", "--flights", str(tmp_path / "frames"), "--ckpt", "x"])
     with pytest.raises(SystemExit, match="frames: no sequence with gt/gt.txt"):
         bench.run_detection(args, detector=MissOneAddOne([]))
+
+
+def test_detection_with_a_tiny_checkpoint(bench, flight_sets, tmp_path) -> None:
+    """The command end to end: a random ResNet-18 checkpoint detects at its own threshold."""
+    import torch
+
+    import dotloc
+    from dotloc.checkpoint import save_model_checkpoint
+
+    torch.manual_seed(0)
+    ckpt = tmp_path / "tiny.ckpt"
+    save_model_checkpoint(
+        ckpt,
+        dotloc.build_model("resnet18", stem="pd", factor=4),
+        {"mean": [0.4, 0.4, 0.4], "std": [0.2, 0.2, 0.2]},
+        extra={"extraction": {"threshold": 0.3, "kernel": 3, "offset": 0.0, "refine": None}},
+    )
+    out = tmp_path / "detection.json"
+    bench.main(
+        ["detection", "--flights", str(flight_sets[1]), "--ckpt", str(ckpt), "--n-boot", "10",
+         "--json", str(out)]
+    )  # fmt: skip
+    result = json.loads(out.read_text())
+    assert result["operating_threshold"] == 0.3 and result["detector"]["kind"] == "checkpoint"
+    (fs,) = result["flight_sets"]
+    people = sum(len(f) for f in gt_frames(flight_sets[1]))
+    assert fs["tp"] + fs["fn"] == people and fs["n_frames"] == 3
+    assert fs["points_per_frame"] == pytest.approx((fs["tp"] + fs["fp"]) / 3)
