@@ -114,11 +114,12 @@ def run_eval(cfg: Any, out_dir: str | os.PathLike | None = None) -> EvaluationRe
     n_boot = int(boot.get("n_boot", 1000))
     if n_boot < 0:
         raise ConfigError(f"bootstrap.n_boot={n_boot}: give a number of replicates, or 0 for no interval.")
+    level, seed = float(boot.get("level", 0.95)), int(boot.get("seed", 0))
     if n_boot > 0:
         result.add_interval(
-            n_boot=n_boot, unit=str(boot.get("unit", "auto")),
-            level=float(boot.get("level", 0.95)), seed=int(boot.get("seed", 0)),
+            n_boot=n_boot, unit=str(boot.get("unit", "auto")), level=level, seed=seed
         )
+    result.add_calibration(n_boot=n_boot, level=level, seed=seed)
     out_dir = Path(out_dir if out_dir is not None else cfg.paths.output_dir)
     write_predictions = which != "preds" and bool(cfg.get("write_predictions", True))
     paths = write_outputs(result, out_dir, predictions=write_predictions)

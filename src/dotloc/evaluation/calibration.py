@@ -217,7 +217,8 @@ class DetectionCalibration:
         return (self.counts.tp + self.counts.fn) / self.n_frames if self.n_frames else 0.0
 
     def as_dict(self) -> dict[str, Any]:
-        """JSON-friendly: counts, rates, intervals, AUROC, ECE, reliability, per sequence."""
+        """JSON-friendly: counts, rates, intervals (``recall_ci95``, ``precision_ci95`` at a
+        level of 0.95), AUROC, ECE, reliability, per sequence (without its reliability)."""
         out: dict[str, Any] = {
             "radius": self.radius,
             "n_frames": self.n_frames,
@@ -234,8 +235,9 @@ class DetectionCalibration:
             "reliability": [b.as_dict() for b in self.reliability],
         }
         if self.recall_ci is not None and self.precision_ci is not None:
-            out["recall_ci95"] = self.recall_ci.as_dict()
-            out["precision_ci95"] = self.precision_ci.as_dict()
+            pct = f"{100 * self.recall_ci.level:g}"
+            out[f"recall_ci{pct}"] = self.recall_ci.as_dict()
+            out[f"precision_ci{pct}"] = self.precision_ci.as_dict()
         if self.per_sequence:
             out["per_sequence"] = {
                 str(k): {key: v for key, v in s.as_dict().items() if key != "reliability"}

@@ -14,13 +14,17 @@ from statistics import fmean
 from typing import Any
 
 from dotloc.errors import DataError
-from dotloc.evaluation.bootstrap import Interval, lmap_interval
+from dotloc.evaluation.bootstrap import Interval, Resampling, lmap_interval
+from dotloc.evaluation.calibration import DetectionCalibration, score_detections
 from dotloc.evaluation.counting import CountErrors, count_errors_by_sequence
 from dotloc.evaluation.f1 import MatchCounts, match_counts_by_sequence
 from dotloc.evaluation.frames import Frame, check_unique, sort_key
 from dotloc.evaluation.lap import LapResult, evaluate_lap
 from dotloc.evaluation.metrics_file import metrics_document
 from dotloc.evaluation.scores import F1_RADIUS, SEQUENCE_THRESHOLDS, Scores, score
+
+#: The radius (px) of the detection calibration in ``metrics.json`` (the tracker's scale).
+CALIBRATION_RADIUS = 10.0
 
 
 @dataclass
@@ -40,6 +44,20 @@ class EvaluationResult:
     info: dict[str, Any] = field(default_factory=dict)
     tuning: list[dict[str, Any]] | None = None
     interval: Interval | None = None
+    calibration: DetectionCalibration | None = None
+
+    def add_calibration(
+        self, radius: float = CALIBRATION_RADIUS, n_boot: int = 1000, level: float = 0.95,
+        seed: int = 0,
+    ) -> DetectionCalibration:  # fmt: skip
+        """Recall and precision at ``radius`` px (intervals over sequences unless ``n_boot`` is
+        0) and how the confidences separate TP from FP (:mod:`dotloc.evaluation.calibration`),
+        kept in :attr:`calibration` and in ``metrics.json`` (``detection_calibration``)."""
+        resampling = Resampling(n_boot=n_boot, level=level, seed=seed) if n_boot > 0 else None
+        self.calibration = score_detections(
+            self.frames, radius, resampling=resampling, by_sequence=False
+        )
+        return self.calibration
 
     def add_interval(self, n_boot: int = 1000, unit: str = "auto", level: float = 0.95, seed: int = 0) -> Interval:
         """The L-mAP's bootstrap interval over test sequences (or frames; see
@@ -120,6 +138,8 @@ class EvaluationResult:
                 "unit": self.interval.unit, "n_units": self.interval.n_units, "n_boot": self.interval.n_boot,
                 "method": "percentile bootstrap; each replicate draws the units with replacement",
             }
+        if self.calibration is not None:
+            doc["detection_calibration"] = self.calibration.as_dict()
         doc["run"] = dict(self.info)
         return doc
 
