@@ -492,7 +492,8 @@ def run_detection(args: argparse.Namespace, detector: Callable | None = None) ->
                 "per_flight": [{"flight": k, **v} for k, v in per_flight.items()],
             }
         )
-        rows.append(detection_row(f"**{root}** ({len(sequences)} flights)", scores, True))
+        flights = f"{len(sequences)} flight" + ("s" if len(sequences) != 1 else "")
+        rows.append(detection_row(f"**{root}** ({flights})", scores, True))
         rows.extend(
             detection_row(f"{root} / {name}", s, False) for name, s in scores.per_sequence.items()
         )
