@@ -85,6 +85,7 @@ def test_detection_scores_each_flight_set_and_flight(bench, flight_sets, capsys)
     table = capsys.readouterr().out
     assert "| flight set / flight | frames |" in table
     assert table.count(f"**{flight_sets[0]}** (2 flights)") == 1
+    assert table.count(f"**{flight_sets[1]}** (1 flight)") == 1
     assert table.count(f"| {flight_sets[0]} / ") == 2 and table.count(f"| {flight_sets[1]} / ") == 1
 
 
