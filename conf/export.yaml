@@ -1,13 +1,17 @@
 # python src/export.py ckpt=PATH [key=value ...]
-# Exports a dotloc checkpoint to ONNX (dynamic batch), checked against PyTorch. Runs in the
-# current directory: no logs/ run folder, messages on the terminal.
+# Exports a dotloc checkpoint to ONNX (dynamic batch), checked against PyTorch, or with
+# format=weights to a small checkpoint of its weights alone (half=true: float16), which predict,
+# eval and track load as ckpt=. Runs in the current directory: no logs/ run folder, messages on
+# the terminal.
 defaults:
   - _self_
   - override hydra/job_logging: stdout
 
 ckpt: null            # a checkpoint file, a training run's directory (its best checkpoint) or latest
 allow_nonfinite: false  # load a checkpoint with NaN / inf weights (a diverged run) anyway
-out: null             # the .onnx file to write; null: the checkpoint's path with .onnx
+format: onnx          # onnx | weights (network weights + hyper-parameters, no optimiser state)
+half: false           # format=weights: store the weights as float16 (half the size)
+out: null             # the file to write; null: the checkpoint's path with .onnx (.fp16.ckpt, .weights.ckpt)
 overwrite: false      # out= an existing file other than an .onnx: refused; true: replace it
 opset: 17             # ONNX opset
 height: null          # example input height; null: the training size stored, else 384

@@ -1,4 +1,4 @@
-# The synthetic set with fresh training frames every epoch (dotloc.data.synthetic.stream):
+# The synthetic set with fresh training frames every epoch (dotloc.data.stream):
 # training frames are rendered in the loader workers from seeds that change every epoch, so no
 # training frame repeats; validation and both test splits are the files of data=synthetic's set
 # (generated into root on first use). Reproducible from seed and data.synthetic.seed; a

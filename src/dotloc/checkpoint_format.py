@@ -205,3 +205,21 @@ def save_model_checkpoint(
     }
     state = {f"network.{k}": v.detach().cpu() for k, v in model.state_dict().items()}
     atomic_torch_save({"state_dict": state, "hyper_parameters": hparams}, path)
+
+
+def weights_only(ckpt: Mapping[str, Any], half: bool = False) -> dict[str, Any]:
+    """A checkpoint dict cut down to what inference needs: the network's weights (float16 with
+    ``half``; a model loads them into its float32 parameters) and the hyper-parameters (model,
+    normalisation, readout, extraction). Optimiser, schedulers, loops and callbacks are dropped."""
+    state = {}
+    for key, value in ckpt["state_dict"].items():
+        if not key.startswith("network."):
+            continue
+        value = value.detach().cpu()
+        state[key] = value.half() if half and value.is_floating_point() else value
+    if not state:
+        raise CheckpointError(
+            "the checkpoint holds no network.* weights: pass a checkpoint written by dotloc "
+            "training or by src/convert.py"
+        )
+    return {"state_dict": state, "hyper_parameters": dict(ckpt.get("hyper_parameters") or {})}

@@ -325,6 +325,8 @@ EXPORT: dict[str, Spec] = {
     "all_heads": boolean(),
     "dynamic_hw": boolean(),
     "check": boolean(),
+    "half": boolean(),
+    "format": text(r"onnx|weights", "onnx or weights", "weights"),
 }
 
 #: Hydra config name (the script) -> option -> what it accepts.

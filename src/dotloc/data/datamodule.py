@@ -116,7 +116,7 @@ class DotDataModule(LightningDataModule):
         test_styles: synthetic set: ``in_style`` tests on ``test.txt`` (the style families
             training uses), ``held_out`` on ``test_held_out.txt`` (families training never sees).
         stream: synthetic set only: training frames rendered afresh every epoch in the loader
-            workers (:class:`~dotloc.data.synthetic.stream.StreamOptions` fields), in place of
+            workers (:class:`~dotloc.data.stream.StreamOptions` fields), in place of
             the set's training split; validation and test read the set's files. None: the files.
     """
 
@@ -346,7 +346,7 @@ class DotDataModule(LightningDataModule):
     def _reader(self, split: str, issues: IssueLog) -> Dataset:
         limit = self._limit(split)
         if split == "train" and self.stream is not None:
-            from dotloc.data.synthetic.stream import SyntheticStream  # the generator, on demand
+            from dotloc.data.stream import SyntheticStream  # the generator, on demand
 
             self._data_root()  # validation and test read the set's files: generate them first
             config = synthetic_config(self.synthetic)
@@ -495,7 +495,7 @@ def _stream_options(dataset: str, stream: Mapping[str, Any] | None) -> Any:
             f"data.stream: fresh frames are rendered for the synthetic set only, not {dataset}; "
             "remove data.stream (or use data=synthetic_stream)"
         )
-    from dotloc.data.synthetic.stream import StreamOptions
+    from dotloc.data.stream import StreamOptions
 
     return StreamOptions.from_mapping(stream)
 
@@ -521,7 +521,7 @@ def _stream_of(dataset: Dataset) -> Any:
 def stream_sampler(
     dataset: Dataset, stream: Any, seed: int, epoch: int, batch_size: int, workers: int
 ) -> EpochSampler:
-    """The training order of a stream (:class:`~dotloc.data.synthetic.stream.StreamSampler`)."""
-    from dotloc.data.synthetic.stream import StreamSampler
+    """The training order of a stream (:class:`~dotloc.data.stream.StreamSampler`)."""
+    from dotloc.data.stream import StreamSampler
 
     return StreamSampler(dataset, stream, seed, epoch, batch_size, workers)

@@ -214,7 +214,7 @@ class MosaicDataset(Dataset):
 
     def _partners(self, index: int, rng: np.random.Generator) -> list[dict[str, Any]]:
         """Three other samples, distinct when the set has them; unreadable ones replaced (skip).
-        A source with a ``partner_pool(index)`` (:class:`~dotloc.data.synthetic.stream.SyntheticStream`)
+        A source with a ``partner_pool(index)`` (:class:`~dotloc.data.stream.SyntheticStream`)
         names the candidates; any other source offers all its samples."""
         n = len(self.source)
         pool = getattr(self.source, "partner_pool", None)  # a stream: frames it renders anyway

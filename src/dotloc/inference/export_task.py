@@ -1,7 +1,11 @@
-"""``dotloc-export`` / ``src/export.py``'s task: a checkpoint to an ONNX file (conf/export.yaml).
+"""``dotloc-export`` / ``src/export.py``'s task: a checkpoint to an ONNX file or to a small
+weights-only checkpoint (conf/export.yaml).
 
 :func:`run_export` checks the options, loads the checkpoint and exports it with
-:func:`~dotloc.inference.onnx_export.export_onnx` (dynamic batch, checked against PyTorch).
+:func:`~dotloc.inference.onnx_export.export_onnx` (dynamic batch, checked against PyTorch), or
+with ``format=weights`` writes its network weights and hyper-parameters alone
+(:func:`~dotloc.checkpoint_format.weights_only`; float16 with ``half=true``), a file that
+``src/predict.py``, ``src/eval.py`` and ``src/track.py`` take as ``ckpt=``.
 """
 
 from __future__ import annotations
@@ -11,7 +15,8 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from dotloc.checkpoint import load_model
+from dotloc.checkpoint import load_model, read_checkpoint
+from dotloc.checkpoint_format import atomic_torch_save, weights_only
 from dotloc.checkpoint_path import checkpoint_option
 from dotloc.diskspace import naming_disk_full
 from dotloc.errors import ConfigError
@@ -37,6 +42,30 @@ def _flag(cfg: DictConfig, key: str) -> bool:
     return value
 
 
+FORMATS = ("onnx", "weights")
+
+
+def _export_weights(cfg: DictConfig, half: bool) -> Path:
+    """``format=weights``: the checkpoint's weights and hyper-parameters alone."""
+    ckpt = checkpoint_option(cfg)
+    suffix = ".fp16.ckpt" if half else ".weights.ckpt"
+    out = Path(str(cfg.out)).expanduser() if cfg.get("out") else ckpt.with_name(ckpt.stem + suffix)
+    if out.is_dir():
+        raise ConfigError(f"out={out} is a folder; give the file to write, e.g. {out / 'model.ckpt'}.")
+    if out.resolve() == ckpt.resolve():
+        raise ConfigError(f"out={out} would overwrite the checkpoint; give another file name.")
+    if out.exists() and not cfg.get("overwrite", False):  # (a default name, say)
+        raise ConfigError(f"{out} exists; give out=<another file>, or add overwrite=true.")
+    check_writable(out.parent, "out")
+    small = weights_only(read_checkpoint(ckpt), half=half)
+    load_model(ckpt)  # the weights build the configured network and are finite
+    with naming_disk_full(out):
+        atomic_torch_save(small, out)
+    log.info("wrote %s (%.1f MB, %s weights)", out, out.stat().st_size / 2**20,
+             "float16" if half else "full-precision")
+    return out
+
+
 def run_export(cfg: DictConfig) -> Path:
     """Check the options and export the checkpoint ``cfg.ckpt``; returns the path written."""
     if OmegaConf.is_missing(cfg, "ckpt") or cfg.get("ckpt") in (None, ""):
@@ -44,6 +73,14 @@ def run_export(cfg: DictConfig) -> Path:
     opset = cfg.get("opset")
     if isinstance(opset, bool) or not isinstance(opset, int) or opset < 1:
         raise ConfigError(f"opset must be a positive integer (17 works); got {opset!r}.")
+    fmt = cfg.get("format", "onnx")
+    if fmt not in FORMATS:
+        raise ConfigError(f"format must be one of {list(FORMATS)}; got {fmt!r}.")
+    half = _flag(cfg, "half")
+    if fmt == "weights":
+        return _export_weights(cfg, half)
+    if half:
+        raise ConfigError("half=true is for format=weights; the ONNX graph is exported in float32.")
     sizes = {key: _size(cfg, key) for key in ("height", "width")}
     flags = {key: _flag(cfg, key) for key in ("all_heads", "dynamic_hw", "check")}
     ckpt = checkpoint_option(cfg)
