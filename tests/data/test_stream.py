@@ -6,9 +6,6 @@ import numpy as np
 import pytest
 
 from dotloc.data.mosaic import MosaicConfig, MosaicDataset
-from dotloc.data.synthetic.config import SyntheticConfig
-from dotloc.data.synthetic.families import parse_names
-from dotloc.data.synthetic.sequence import plan_sequences
 from dotloc.data.stream import (
     FIRST_INDEX,
     StreamOptions,
@@ -16,6 +13,9 @@ from dotloc.data.stream import (
     SyntheticStream,
     stream_seed,
 )
+from dotloc.data.synthetic.config import SyntheticConfig
+from dotloc.data.synthetic.families import parse_names
+from dotloc.data.synthetic.sequence import plan_sequences
 from dotloc.errors import ConfigError
 from tests.conftest import compose_train, tiny_overrides
 
