@@ -7,7 +7,7 @@ seed, cached under ``--cache``). Per size it prints L-mAP (toolkit mode, 1..25 p
 size, and the border density ratio of the predictions (points per pixel in an 8 px band along
 the edges over points per pixel inside; ``bottom``: the last 8 rows alone) next to the ground
 truth's. Each render is also scored cut into tiles of the native size: the same scenes at the
-native size, so that row minus the render's shows what the frame size itself costs. The issue's goal: every size within 2 L-mAP of native, border ratio <= 1.5.
+native size, so that row minus the render's shows what the frame size itself costs. The goal: every size within 2 L-mAP of native, border ratio <= 1.5.
 
     python benchmarks/bench_sizes.py logs/train/runs/<run>/checkpoints/best.ckpt \\
         --root data/synthetic --split test --json sizes.json

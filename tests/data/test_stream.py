@@ -162,6 +162,9 @@ def test_data_synthetic_stream_trains_on_the_stream_and_tests_on_the_files(tiny_
     batch = next(iter(loader))
     assert batch["image"].shape[0] == 2 and batch["sequence_name"][0].startswith("e0000s")
     assert module.datasets["val"].source.name.startswith("synthetic")
+    loader.sampler.set_epoch(3)  # what Lightning calls each epoch: it reaches the stream
+    stream = module.datasets["train"].source.source
+    assert stream.epoch == 3 and next(iter(loader))["sequence_name"][0].startswith("e0003s")
     assert len(module.datasets["val"]) == 2  # the tiny set's validation files
 
 

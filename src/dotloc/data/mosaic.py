@@ -165,8 +165,11 @@ class MosaicDataset(Dataset):
         return len(self.source)
 
     def set_epoch(self, epoch: int) -> None:
-        """Draw the mosaics of ``epoch``."""
+        """Draw the mosaics of ``epoch``; a source with epochs of its own (the synthetic
+        stream's new frames) is told too."""
         self.random.set_epoch(epoch)
+        if hasattr(self.source, "set_epoch"):
+            self.source.set_epoch(epoch)
 
     def __getitem__(self, index: int) -> dict[str, Any]:
         rng = self.random.generator(index)
