@@ -38,6 +38,8 @@ augment:
   enabled: true
   photometric: device        # device: noise, colour, gamma on the uint8 batch on the GPU (same
                              # distributions); cpu: in the loader workers with albumentations
+  geometry: fused            # fused: rotation and resized crop as one warp (the same draws);
+                             # separate: A.Rotate, then A.RandomResizedCrop
   hflip_p: 0.5
   vflip_p: 0.5
   flip_mode: independent     # independent h / v flips | authors (A.Flip() of albumentations 1.x: one of h, v, both, p hflip_p)

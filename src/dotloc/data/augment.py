@@ -20,6 +20,13 @@ the uint8 batch once it is on the device (:mod:`dotloc.data.device_augment`, sam
 distributions), and the loader workers keep the transforms that move pixels and points;
 ``photometric: cpu`` runs them here, in the workers.
 
+Rotation and resized crop are one affine warp with ``geometry: fused`` (the default,
+:class:`dotloc.data.warp.RotateResizedCrop`: the same draws, one pass over the frame when both
+apply); ``geometry: separate`` runs ``A.Rotate`` and ``A.RandomResizedCrop`` one after the
+other. With ``photometric: cpu`` the fused path runs noise, colour and gamma after the crop (as
+the device does), the separate one between rotation and crop. Tiles at the native scale
+(``random_crop``) have no resized crop and always rotate separately.
+
 Every probability and range is a field of :class:`AugmentConfig` (``augment:`` in the data
 config). Note that the crop's ``ratio`` is its width / height, as in albumentations: with the
 authors' (1, 1) the crop is square and is stretched to the 16:9 network input.
@@ -42,6 +49,7 @@ import cv2
 import numpy as np
 from albumentations.augmentations.geometric import functional as fgeometric
 
+from dotloc.data.warp import RotateResizedCrop
 from dotloc.errors import ConfigError
 
 CANVAS_FILLS = {"replicate": cv2.BORDER_REPLICATE, "black": cv2.BORDER_CONSTANT}
@@ -58,6 +66,10 @@ FLIP_MODES = ("independent", "authors")
 #: Where noise, colour and gamma run: ``device`` on the uint8 batch after it reaches the device
 #: (:mod:`dotloc.data.device_augment`), ``cpu`` in the loader workers with albumentations.
 PHOTOMETRIC = ("device", "cpu")
+
+#: How rotation and resized crop run: ``fused`` as one warp (:mod:`dotloc.data.warp`),
+#: ``separate`` as ``A.Rotate`` then ``A.RandomResizedCrop``. The same parameter draws.
+GEOMETRY = ("fused", "separate")
 
 
 @dataclass(frozen=True)
@@ -94,6 +106,7 @@ class AugmentConfig:
     canvas_min_fraction: float = 0.5
     canvas_fill: str = "replicate"
     photometric: str = "device"
+    geometry: str = "fused"
 
     def __post_init__(self) -> None:
         for field in dataclasses.fields(self):
@@ -112,6 +125,12 @@ class AugmentConfig:
                 if value not in PHOTOMETRIC:
                     raise ConfigError(
                         f"data.augment.photometric: got {value!r}; choose one of {list(PHOTOMETRIC)}"
+                    )
+                continue
+            if field.name == "geometry":
+                if value not in GEOMETRY:
+                    raise ConfigError(
+                        f"data.augment.geometry: got {value!r}; choose one of {list(GEOMETRY)}"
                     )
                 continue
             if field.name == "canvas_fill":
@@ -338,28 +357,22 @@ def build_augmentation(
     keypoints = A.KeypointParams(format="xy", remove_invisible=True)
     if not config.enabled:
         return A.Compose([crop], keypoint_params=keypoints) if random_crop else None
-    transforms = [
-        *flips(config),
-        QuarterTurn(p=config.quarter_turn_p),
-        A.Rotate(
-            limit=config.rotate_limit,
-            border_mode=cv2.BORDER_CONSTANT,
-            fill=0,
-            p=config.rotate_p,
-        ),
-    ]
+    rotate = A.Rotate(
+        limit=config.rotate_limit, border_mode=cv2.BORDER_CONSTANT, fill=0, p=config.rotate_p
+    )
+    resized_crop = A.RandomResizedCrop(
+        size=(height, width), scale=config.crop_scale, ratio=config.crop_ratio, p=config.crop_p
+    )
     if photometric is None:
         photometric = config.photometric == "cpu"
-    if photometric:
-        transforms += photometric_transforms(config)
+    colour = photometric_transforms(config) if photometric else []
+    transforms = [*flips(config), QuarterTurn(p=config.quarter_turn_p)]
     if random_crop:  # tiles at the native scale: no resized crop
-        transforms.append(crop)
+        transforms += [rotate, *colour, crop]
+    elif config.geometry == "fused":
+        transforms += [RotateResizedCrop(rotate, resized_crop), *colour]
     else:
-        transforms.append(
-            A.RandomResizedCrop(
-                size=(height, width), scale=config.crop_scale, ratio=config.crop_ratio, p=config.crop_p
-            )
-        )
+        transforms += [rotate, *colour, resized_crop]
     if config.canvas_p > 0:
         transforms.append(
             RandomCanvas(config.canvas_min_fraction, config.canvas_fill, p=config.canvas_p)
