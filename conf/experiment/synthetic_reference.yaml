@@ -27,7 +27,7 @@ callbacks:
     decay: 0.995         # 64 steps an epoch: an average over ~200 steps (about 3 epochs)
     start_step: 128
 trainer:
-  max_epochs: 80
+  max_epochs: 64
 monitor:
   metric: val/lmap
   patience: 1000         # the decay decides the end, not early stopping

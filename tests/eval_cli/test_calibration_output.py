@@ -65,3 +65,21 @@ def test_no_intervals_with_n_boot_zero(tmp_path) -> None:
     cal = evaluate(tmp_path, n_boot=0)["detection_calibration"]
     assert cal["recall"] == pytest.approx(5 / 9)
     assert "recall_ci95" not in cal and "precision_ci95" not in cal
+
+
+def test_console_summary_shows_recall_precision_and_auroc(tmp_path) -> None:
+    from dotloc.eval.outputs import summary_rows
+
+    root = tmp_path / "tree"
+    gt = write_dot_tree(root, {"test": SEQUENCES}, images=False)
+    preds = dict(zip(sorted(gt), (np.asarray(p, float) for p in PREDICTIONS), strict=True))
+    pred_dir = write_predictions(tmp_path / "preds", preds)
+    overrides = [
+        f"preds={pred_dir}", "data=upcount", f"data.root={root}", "data.frame_size=[64,48]",
+        "bootstrap.n_boot=0",
+    ]  # fmt: skip
+    result = run_eval(compose_eval(overrides, tmp_path / "run"))
+    rows = dict(summary_rows(result))
+    assert rows["detection at 10 px: recall / precision"] == (
+        "0.556 / 0.833 (confidence AUROC true vs false 1.00)"
+    )

@@ -176,6 +176,13 @@ def summary_rows(result: EvaluationResult) -> list[tuple[str, str]]:
                          f"{_fmt(ci.low)} .. {_fmt(ci.high)} ({ci.n_units} {ci.unit}s resampled)"))
         if m.key == "lmap" and result.relative is not None:
             rows.append(("L-mAP (relative τ)", _fmt(result.relative.lmap)))
+    cal = result.calibration
+    if cal is not None:
+        auroc = "n/a" if cal.auroc is None else f"{cal.auroc:.2f}"
+        rows.append((
+            f"detection at {cal.radius:g} px: recall / precision",
+            f"{cal.recall:.3f} / {cal.precision:.3f} (confidence AUROC true vs false {auroc})",
+        ))
     if lap.n_frames != lap.n_frames_total or lap.n_pred != lap.n_pred_total:
         rows.append(
             ("entered the L-AP", f"{lap.n_frames} images, {lap.n_gt} GT, {lap.n_pred} predictions")
