@@ -25,9 +25,7 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -38,6 +36,7 @@ import torch
 
 import dotloc
 from dotloc.inference import OnnxDotModel, export_onnx, predict_points, tile_grid
+from dotloc.machine import cpu_name
 
 ROWS = {
     "pd": ("Dot + PD", "pd", "full"),
@@ -88,16 +87,6 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     return args
 
 
-def cpu_name() -> str:
-    """The processor's model name (``lscpu``), or what platform knows."""
-    try:
-        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
-        for line in out.splitlines():
-            if line.startswith("Model name:"):
-                return line.split(":", 1)[1].strip()
-    except (OSError, subprocess.CalledProcessError):
-        pass
-    return platform.processor() or platform.machine()
 
 
 def sync(device: torch.device) -> None:

@@ -21,7 +21,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import platform
 import tempfile
 import time
 from pathlib import Path
@@ -32,20 +31,12 @@ from hydra import compose, initialize_config_dir
 from hydra.utils import instantiate
 from omegaconf import open_dict
 
+from dotloc.machine import cpu_name
 from dotloc.training.config import resolve_train_config
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 
 
-def cpu_name() -> str:
-    """The CPU model (lscpu's "Model name"), for the figures' context."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def compose_experiment(experiment: str, data_dir: Path, data: str | None = None):

@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import statistics
 import time
 from collections.abc import Callable
@@ -43,6 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
+from dotloc.machine import cpu_name
 from dotloc.tracking.camera_motion import CameraMotionEstimator
 from dotloc.tracking.eval_task import SUMMARY_KEYS
 from dotloc.tracking.tracker import Tracker
@@ -99,15 +99,6 @@ VARIANTS: list[tuple[str, dict, dict | None]] = [
 ]
 
 
-def cpu_name() -> str:
-    """The processor's model name (Linux), else platform.processor()."""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def crowd_frames(n_people: int, n_frames: int, size: tuple[int, int], seed: int = 0) -> list:

@@ -14,6 +14,7 @@ paths), with their own messages.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from collections.abc import Callable, Iterable, Mapping
@@ -470,3 +471,18 @@ def check_train_options(cfg: DictConfig, epochs_done: int | None = None) -> None
             f"epochs already, so it would train nothing. Give trainer.max_epochs >= "
             f"{epochs_done + 1} to train on (e.g. trainer.max_epochs={epochs_done + 10})."
         )
+
+
+def dataclass_from_mapping(cls: type, values: Any, option: str) -> Any:
+    """``cls(**values)`` for an options dataclass built from a dict (e.g. a Hydra node); an
+    instance of ``cls`` is returned as it is, None gives the defaults, and unknown keys are a
+    ConfigError naming ``option`` (``data.stream``) and the known fields."""
+    if isinstance(values, cls):
+        return values
+    values = dict(values or {})
+    known = [f.name for f in dataclasses.fields(cls) if not f.name.startswith("_")]
+    unknown = sorted(set(values) - set(known))
+    if unknown:
+        raise ConfigError(f"{option}: unknown option(s) {unknown}; known: {known}")
+    return cls(**values)
+

@@ -34,6 +34,7 @@ from torch.utils.data import Dataset
 from dotloc.data.issues import IssueLog, warn
 from dotloc.data.seeding import SampleRandom
 from dotloc.errors import ConfigError, DataError
+from dotloc.option_types import dataclass_from_mapping
 
 #: ``dataset``: partners drawn from the whole set (decoded for the mosaic); ``batch``: from the
 #: other frames of the same training batch (no extra decode).
@@ -66,14 +67,7 @@ class MosaicConfig:
     @classmethod
     def from_mapping(cls, values: Any) -> MosaicConfig:
         """Build from a dict (e.g. a Hydra node); unknown keys are a ConfigError."""
-        if isinstance(values, MosaicConfig):
-            return values
-        values = dict(values or {})
-        known = ["p", "split_range", "partners"]
-        unknown = sorted(set(values) - set(known))
-        if unknown:
-            raise ConfigError(f"data.mosaic: unknown option(s) {unknown}; known: {known}")
-        return cls(**values)
+        return dataclass_from_mapping(cls, values, "data.mosaic")
 
 
 def mosaic(

@@ -49,6 +49,7 @@ from dotloc.data.synthetic.families import draw_families
 from dotloc.data.synthetic.generate import encode_jpeg
 from dotloc.data.synthetic.sequence import SequencePlan, SequenceRenderer, draw_plan
 from dotloc.errors import ConfigError
+from dotloc.option_types import dataclass_from_mapping
 
 #: The number of an epoch's first stream sequence, above every fixed set's and flight's.
 FIRST_INDEX = 1_000_000
@@ -93,14 +94,7 @@ class StreamOptions:
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any] | StreamOptions | None) -> StreamOptions:
         """Build from a dict (e.g. a Hydra node); unknown keys are a ConfigError."""
-        if isinstance(values, StreamOptions):
-            return values
-        values = dict(values or {})
-        known = [f.name for f in dataclasses.fields(cls)]
-        unknown = sorted(set(values) - set(known))
-        if unknown:
-            raise ConfigError(f"data.stream: unknown option(s) {unknown}; known: {known}")
-        return cls(**values)
+        return dataclass_from_mapping(cls, values, "data.stream")
 
     @property
     def frames_per_epoch(self) -> int:
