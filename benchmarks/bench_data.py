@@ -4,7 +4,9 @@ Writes a small UP-COUNT tree of 4K JPEGs (textured, ~4 MB each like real frames)
 folder, then, in one process with one OpenCV / torch thread (what a DataLoader worker has):
 
 1. JPEG decode: OpenCV vs simplejpeg on the same files (when simplejpeg is installed);
-2. each augmentation transform alone, and its expected cost per sample;
+2. each augmentation transform alone (rotation and resized crop as separate transforms), and
+   its expected cost per sample; then rotation + resized crop, separate against fused into one
+   warp (data.augment.geometry), on the same draws, in alternating samples;
 3. the training pipeline stage by stage, with the default augmentation and mosaic p:
    decode (image + labels, 1 + 3 frames for a mosaic), mosaic, augment, pad + normalise, and
    Gaussian targets (dotloc.targets.gaussian_targets on CPU);
@@ -12,10 +14,12 @@ folder, then, in one process with one OpenCV / torch thread (what a DataLoader w
 5. the verdict, last: samples/s of one loader worker with the default recipe
    (conf/data/upcount.yaml: photometric augmentation on the device, uint8 batches; and, opt-in,
    mosaic partners from the batch) against all augmentation on the CPU (photometric=cpu, partners drawn
-   from the whole set and decoded, float32 normalised in the worker), the two measured in
-   alternating batches of the same frames so that a machine shared with other work slows both
-   alike. The device photometric time is measured on CPU tensors and printed on its own line; it
-   runs on the GPU in training and is not in the worker's figure.
+   from the whole set and decoded, rotation and resized crop as separate transforms, float32
+   normalised in the worker; also the default recipe with geometry=separate), all measured in
+   alternating batches of the same frames (each path in turn first) so that a machine shared
+   with other work slows all alike. The device photometric time is measured on CPU tensors
+   and printed on its own line; it runs on the GPU in training and is not in the worker's
+   figure.
 
 Usage: python benchmarks/bench_data.py [--samples 24] [--frames 8] [--points 300] [--workers 2]
        [--rounds 3] [--batch 8] [--verdict-only]
@@ -25,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import copy
+import dataclasses
 import os
 import tempfile
 import time
@@ -38,7 +43,7 @@ import torch
 from omegaconf import OmegaConf
 
 from dotloc.data import DotDataModule, collate_samples, read_image
-from dotloc.data.augment import augment, seed_augmentation
+from dotloc.data.augment import augment, build_augmentation, seed_augmentation
 from dotloc.data.images import jpeg_decoder
 from dotloc.data.mosaic import mosaic
 from dotloc.data.network_input import Normalizer, fit_to_network, to_chw_uint8
@@ -147,8 +152,10 @@ def bench_stages(dm: DotDataModule, samples: int, device_normalise: bool) -> flo
 
 
 def bench_transforms(dm: DotDataModule, repeats: int = 2) -> None:
-    """Each augmentation transform alone on one 4K frame, and its expected cost per sample."""
-    compose = dm.build_dataset("train").augmentation
+    """Each augmentation transform alone on one 4K frame, and its expected cost per sample
+    (rotation and resized crop as the two albumentations transforms)."""
+    config = dataclasses.replace(dm.augment_config, geometry="separate")
+    compose = build_augmentation(config, dm.image_size)
     image = textured_frame(99)
     points = np.random.default_rng(0).uniform(0, [FRAME[0] - 1, FRAME[1] - 1], (300, 2))
     points = points.astype(np.float32)
@@ -181,6 +188,37 @@ def bench_transforms(dm: DotDataModule, repeats: int = 2) -> None:
             f"{ms * probability:6.1f} ms/sample"
         )
     print(f"  {'expected':<18} {expected:7.1f} ms/sample")
+
+
+def bench_geometry(dm: DotDataModule, samples: int) -> None:
+    """Rotation + resized crop alone, separate vs fused into one warp, on the same draws (each
+    sample's seed runs both, alternating), at the recipe's p and with both forced."""
+    image = textured_frame(98)
+    points = np.random.default_rng(1).uniform(0, [FRAME[0] - 1, FRAME[1] - 1], (300, 2))
+    points = points.astype(np.float32)
+    only = {"hflip_p": 0.0, "vflip_p": 0.0, "quarter_turn_p": 0.0, "canvas_p": 0.0}
+    base = dataclasses.replace(dm.augment_config, **only, photometric="device")
+    print(f"\nRotation + resized crop ({FRAME[0]}x{FRAME[1]}, {samples} draws, same seeds):")
+    for label, forced in (("recipe p", {}), ("both applied", {"rotate_p": 1.0, "crop_p": 1.0})):
+        composes = {
+            geometry: build_augmentation(
+                dataclasses.replace(base, **forced, geometry=geometry), dm.image_size
+            )
+            for geometry in ("separate", "fused")
+        }
+        seconds = dict.fromkeys(composes, 0.0)
+        for seed in range(-1, samples):  # seed -1: warm-up
+            for geometry, compose in composes.items():
+                seed_augmentation(compose, max(seed, 0))
+                start = time.perf_counter()
+                augment(compose, image, points)
+                if seed >= 0:
+                    seconds[geometry] += time.perf_counter() - start
+        ms = {geometry: value / samples * 1000 for geometry, value in seconds.items()}
+        print(
+            f"  {label:<13} separate {ms['separate']:6.1f} ms/sample, fused {ms['fused']:6.1f} "
+            f"ms/sample: {ms['separate'] / ms['fused']:.2f}x"
+        )
 
 
 def bench_loader(dm: DotDataModule, samples: int, workers: int) -> None:
@@ -233,17 +271,22 @@ def verdict(root: Path, rounds: int, batch: int) -> str:
     options = recipe()
     common = {"batch_size": batch, "num_workers": 0, "frame_size": FRAME}
 
-    def variant(photometric: str, partners: str) -> dict:
+    def variant(photometric: str, partners: str, geometry: str) -> dict:
         return {
-            "augment": {**options["augment"], "photometric": photometric},
+            "augment": {**options["augment"], "photometric": photometric, "geometry": geometry},
             "mosaic": {**options["mosaic"], "partners": partners},
         }
 
-    default = (options["augment"].get("photometric", "device"), options["mosaic"].get("partners", "dataset"))
+    default = (
+        options["augment"].get("photometric", "device"),
+        options["mosaic"].get("partners", "dataset"),
+        options["augment"].get("geometry", "fused"),
+    )
     paths = {
-        "old": ("all augmentation on the CPU", ("cpu", "dataset")),
+        "old": ("all augmentation on the CPU", ("cpu", "dataset", "separate")),
         "new": ("default recipe", default),
-        "batch": ("device photometric, partners from the batch", ("device", "batch")),
+        "separate": ("default recipe, rotation and crop separate", (*default[:2], "separate")),
+        "batch": ("device photometric, partners from the batch", ("device", "batch", default[2])),
     }
     modules = {
         name: DotDataModule("upcount", root, NETWORK, MASK, **common, **variant(*choice))
@@ -256,12 +299,17 @@ def verdict(root: Path, rounds: int, batch: int) -> str:
     seconds = dict.fromkeys([*paths, "device"], 0.0)
     for dataset in sets.values():  # warm up every path
         collate_samples(dataset.__getitems__(list(range(min(n, batch)))))
-    for _ in range(rounds):
+    names = list(sets)
+    for round_ in range(rounds):
         indices = [int(i) for i in rng.permutation(n)[:batch]]
-        for name, dataset in sets.items():
+        shift = round_ % len(names)  # each path in turn goes first: no place in the order favoured
+        for name in names[shift:] + names[:shift]:
             start = time.perf_counter()
-            out = collate_samples(dataset.__getitems__(indices))
+            batches = collate_samples(sets[name].__getitems__(indices))
             seconds[name] += time.perf_counter() - start
+            if name == "new":
+                out = batches  # uint8: the device photometric's input
+            del batches  # freed here, not in the next path's time (a float32 batch is 0.8 GB)
         start = time.perf_counter()
         photometric(out["image"], 0, indices, out["content_size"])
         seconds["device"] += time.perf_counter() - start
@@ -271,9 +319,9 @@ def verdict(root: Path, rounds: int, batch: int) -> str:
         f"\nVerdict: {rounds} alternating rounds of one batch of {batch} 4K samples per path, "
         f"one thread ({os.cpu_count()} CPU cores):"
     )
-    for name, (label, (phot, partners)) in paths.items():
+    for name, (label, (phot, partners, geometry)) in paths.items():
         print(
-            f"  {label} (photometric={phot}, mosaic partners={partners}): "
+            f"  {label} (photometric={phot}, mosaic partners={partners}, geometry={geometry}): "
             f"{1000 / rate[name]:7.1f} ms/sample, {rate[name]:.2f} samples/s, "
             f"{rate[name] / rate['old']:.2f}x"
         )
@@ -317,6 +365,7 @@ def main() -> None:
             "upcount", root, NETWORK, MASK, batch_size=8, num_workers=0, frame_size=FRAME, **cpu
         )
         bench_transforms(dm)
+        bench_geometry(dm, 4 * args.samples)
         bench_stages(dm, args.samples, device_normalise=False)
         bench_stages(
             DotDataModule(
