@@ -51,6 +51,7 @@ from albumentations.augmentations.geometric import functional as fgeometric
 
 from dotloc.data.warp import RotateResizedCrop
 from dotloc.errors import ConfigError
+from dotloc.option_types import dataclass_from_mapping
 
 CANVAS_FILLS = {"replicate": cv2.BORDER_REPLICATE, "black": cv2.BORDER_CONSTANT}
 
@@ -171,14 +172,7 @@ class AugmentConfig:
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any] | AugmentConfig | None) -> AugmentConfig:
         """Build from a dict (e.g. a Hydra node); unknown keys are a ConfigError listing the known."""
-        if isinstance(values, AugmentConfig):
-            return values
-        values = dict(values or {})
-        known = [f.name for f in dataclasses.fields(cls)]
-        unknown = sorted(set(values) - set(known))
-        if unknown:
-            raise ConfigError(f"data.augment: unknown option(s) {unknown}; known options: {known}")
-        return cls(**values)
+        return dataclass_from_mapping(cls, values, "data.augment")
 
 
 class QuarterTurn(A.DualTransform):
