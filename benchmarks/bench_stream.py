@@ -119,7 +119,8 @@ def main() -> None:
               f"({1000 / files_rate:.0f} ms a sample)")
         torch.set_num_threads(args.threads)
         demand = step_demand(cfg, module, args.steps)
-        print(f"training step, {args.threads} threads: {demand:.1f} samples/s "
+        threads = f"{args.threads} thread{'s' if args.threads > 1 else ''}"
+        print(f"training step, {threads}: {demand:.1f} samples/s "
               f"({1000 * module.batch_size / demand:.0f} ms a batch of {module.batch_size})")
         workers = math.ceil(demand / stream_rate)
         print(
