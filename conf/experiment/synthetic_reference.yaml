@@ -2,9 +2,10 @@
 # The reference synthetic-data detector: the quickstart's network and loss with the offset head,
 # trained on fresh frames every epoch (data=synthetic_stream: 512 new frames an epoch, a quarter
 # of the sequences segments of longer flights, more empty frames and more person-sized things
-# that are not people), one warm-up + cosine decay and an EMA of the weights. About 2 hours on
-# 2 CPU cores; resumable (python src/train.py resume=<run dir>). docs/results.md has its scores
-# and what the choices rest on.
+# that are not people), one warm-up + cosine decay and an EMA of the weights. 67 minutes on 2
+# CPU cores (one trains, one renders); resumable (python src/train.py resume=<run dir>). Its
+# seed-42 weights are results/synthetic_reference/synthetic_reference.fp16.ckpt; docs/results.md
+# has its scores and what the choices rest on.
 #   python src/train.py experiment=synthetic_reference
 defaults:
   - quickstart
