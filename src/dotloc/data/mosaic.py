@@ -15,15 +15,26 @@ random subset of it); what changes is that they are frames of the same gradient 
 frame can appear in up to four samples of a batch (its own, and as a partner), and a batch of
 fewer than four samples falls back to ``dataset``. That costs accuracy: the quickstart trained
 with ``batch`` lost 7.0 in-style and 9.4 held-out L-mAP against ``dataset`` (3 seeds, both
-intervals exclude 0; docs/results.md), so ``dataset`` is every recipe's default and ``batch`` an option for
-decode-bound 4K training. Either way a mosaic is a function of the
-seed, the epoch and the sample (and, with ``batch``, the batch's samples), never of the loader
-worker that builds it.
+intervals exclude 0; docs/results.md).
+
+``recent`` draws them among the last ``recent_frames`` frames the same loader worker loaded in
+this epoch (its earlier samples, each a uniform random frame of the epoch's order), as detector
+libraries that keep a buffer of recent images do: a sample costs one decode, and a batch's
+mosaics draw on several batches' frames, not only their own. Each frame is still a partner 3 p
+times an epoch on average and never in its own mosaic; what changes is when: within the next
+``recent_frames`` samples of its worker. Until a worker has loaded three frames in an epoch
+its mosaics draw partners from the whole set. The buffer holds ``recent_frames`` decoded frames
+per worker (25 MB each at 4K) and starts empty every epoch.
+
+A mosaic is a function of the seed, the epoch and the sample; with ``batch`` also of the batch's
+samples, with ``recent`` also of the worker's earlier samples of the epoch, which are set by
+the seed and ``data.num_workers`` (batch ``b`` goes to worker ``b mod num_workers``).
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -37,8 +48,9 @@ from dotloc.errors import ConfigError, DataError
 from dotloc.option_types import dataclass_from_mapping
 
 #: ``dataset``: partners drawn from the whole set (decoded for the mosaic); ``batch``: from the
-#: other frames of the same training batch (no extra decode).
-PARTNERS = ("dataset", "batch")
+#: other frames of the same training batch; ``recent``: from the frames the loader worker loaded
+#: last (neither decodes a partner).
+PARTNERS = ("dataset", "batch", "recent")
 
 
 @dataclass(frozen=True)
@@ -48,11 +60,18 @@ class MosaicConfig:
     p: float = 0.8
     split_range: tuple[float, float] = (0.3, 0.7)
     partners: str = "dataset"
+    recent_frames: int = 32
 
     def __post_init__(self) -> None:
         if self.partners not in PARTNERS:
             raise ConfigError(
                 f"data.mosaic.partners: got {self.partners!r}; choose one of {list(PARTNERS)}"
+            )
+        frames = self.recent_frames
+        if isinstance(frames, bool) or not isinstance(frames, int) or frames < 3:
+            raise ConfigError(
+                f"data.mosaic.recent_frames: a whole number of frames, at least 3, got "
+                f"{self.recent_frames!r}"
             )
         if not 0.0 <= float(self.p) <= 1.0:
             raise ConfigError(f"data.mosaic.p: a probability in 0..1, got {self.p!r}")
@@ -154,6 +173,8 @@ class MosaicDataset(Dataset):
         self.on_error = on_error
         self.issues = issues if issues is not None else IssueLog("mosaic")
         self.random = SampleRandom(salt=1)
+        self._recent: deque[tuple[int, dict[str, Any]]] = deque(maxlen=self.config.recent_frames)
+        self._recent_epoch = -1
 
     def __len__(self) -> int:
         return len(self.source)
@@ -169,9 +190,31 @@ class MosaicDataset(Dataset):
         rng = self.random.generator(index)
         use_mosaic = rng.random() < self.config.p
         base = self.source[index]
+        if self.config.partners == "recent":
+            return self._with_recent(index, base, use_mosaic, rng)
         if not use_mosaic:
             return base
         return self._combine(base, self._partners(index, rng), rng)
+
+    def _with_recent(
+        self, index: int, base: dict[str, Any], use_mosaic: bool, rng: np.random.Generator
+    ) -> dict[str, Any]:
+        """``partners=recent``: partners from this worker's buffer, then ``base`` joins it."""
+        if self._recent_epoch != self.random.epoch:  # a new epoch starts with an empty buffer
+            self._recent.clear()
+            self._recent_epoch = self.random.epoch
+        out = base
+        if use_mosaic:
+            others = [sample for other, sample in self._recent if other != index]
+            if len(others) >= 3:
+                chosen = rng.choice(len(others), size=3, replace=False)
+                partners = [others[int(k)] for k in chosen]
+            else:
+                partners = self._partners(index, rng)
+            out = self._combine(base, partners, rng)
+        base["image"].flags.writeable = False  # kept for later mosaics: nothing may change it
+        self._recent.append((index, base))
+        return out
 
     def shares_batch(self, size: int) -> bool:
         """Whether a batch of ``size`` samples draws its mosaic partners among its own frames."""
