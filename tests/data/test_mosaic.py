@@ -201,5 +201,100 @@ def test_batch_partner_distribution() -> None:
 
 def test_partners_option_is_checked() -> None:
     assert MosaicConfig.from_mapping({"partners": "batch"}).partners == "batch"
+    assert MosaicConfig.from_mapping({"partners": "recent", "recent_frames": 8}).recent_frames == 8
     with pytest.raises(ConfigError, match="data.mosaic.partners"):
         MosaicConfig(partners="buffer")
+    for bad in (2, 4.5, "many", True):
+        with pytest.raises(ConfigError, match="data.mosaic.recent_frames"):
+            MosaicConfig(partners="recent", recent_frames=bad)
+
+
+def recent_dataset(n: int, p: float = 1.0, frames: int = 6):
+    source = Frames(n)
+    return source, MosaicDataset(source, MosaicConfig(p=p, partners="recent", recent_frames=frames))
+
+
+def test_recent_partners_decode_each_frame_once_and_come_from_the_buffer() -> None:
+    source, dataset = recent_dataset(30, frames=6)
+    order = [int(i) for i in np.random.default_rng(0).permutation(30)]
+    for position, index in enumerate(order):
+        sample = dataset[index]
+        used = {int(v) - 10 for v in np.unique(sample["image"])}
+        assert index in used and len(used) == 4  # its own quadrant and three distinct partners
+        if position >= 3:
+            assert used - {index} <= set(order[max(0, position - 6) : position])
+        assert len(sample["points"]) == 32 * 24  # every pixel's point, once
+    # the first three samples decode partners (the buffer is too small); then one decode each
+    assert len(source.calls) == 3 * 4 + 27
+    assert sorted(source.calls[-27:]) == sorted(order[3:])
+
+
+def test_recent_buffer_is_bounded_read_only_and_starts_empty_each_epoch() -> None:
+    source, dataset = recent_dataset(12, frames=4)
+    for index in range(10):
+        dataset[index]
+    assert [i for i, _ in dataset._recent] == [6, 7, 8, 9]
+    kept = dataset._recent[0][1]["image"]
+    with pytest.raises(ValueError, match="read-only"):
+        kept[0, 0, 0] = 0
+    dataset.set_epoch(1)
+    calls = len(source.calls)
+    dataset[10]
+    assert len(source.calls) - calls == 4  # new epoch: no frames yet, the partners are decoded
+    assert [i for i, _ in dataset._recent] == [10]
+
+
+def test_recent_mosaics_are_reproducible() -> None:
+    import torch
+
+    def images() -> list[np.ndarray]:
+        torch.manual_seed(5)
+        _, dataset = recent_dataset(16, p=0.8)
+        return [dataset[i]["image"] for i in np.random.default_rng(1).permutation(16)]
+
+    assert all(np.array_equal(a, b) for a, b in zip(images(), images()))
+
+
+def test_recent_partner_distribution() -> None:
+    """As with dataset partners, each frame is a partner about 3 p times an epoch, never in
+    its own mosaic, and a fifth of the samples stay whole at p 0.8."""
+    n, epochs, p = 40, 25, 0.8
+    _, dataset = recent_dataset(n, p=p, frames=16)
+    uses = np.zeros(n)
+    whole = 0
+    for epoch in range(epochs):
+        dataset.set_epoch(epoch)
+        for index in np.random.default_rng(epoch).permutation(n):
+            used = {int(v) - 10 for v in np.unique(dataset[int(index)]["image"])}
+            whole += used == {int(index)}
+            for other in used - {int(index)}:
+                uses[other] += 1
+    per_epoch = uses / epochs
+    assert abs(per_epoch.mean() - 3 * p) < 0.1
+    assert per_epoch.min() > 1.0 and per_epoch.max() < 4.0  # no frame left out or favoured
+    assert abs(whole / (n * epochs) - (1 - p)) < 0.05
+
+
+def test_recent_partners_in_loader_workers_come_from_the_same_worker() -> None:
+    """Batch b goes to worker b mod num_workers; its mosaics' partners are frames that worker
+    loaded earlier in the epoch (after its first few samples)."""
+    import torch
+
+    from dotloc.data import collate_samples
+    from dotloc.data.pipeline import DotDataset
+
+    _, mosaics = recent_dataset(24, frames=8)
+    dataset = DotDataset(mosaics, (32, 24), train=True)
+    loader = torch.utils.data.DataLoader(
+        dataset, batch_size=4, num_workers=2, collate_fn=collate_samples
+    )
+    seen: dict[int, list[int]] = {0: [], 1: []}
+    for b, batch in enumerate(loader):
+        worker = b % 2
+        for k, index in enumerate(batch["index"].tolist()):
+            used = {int(v) - 10 for v in np.unique(batch["image"][k].numpy())}
+            assert index in used and len(used) == 4
+            if len(seen[worker]) >= 3:
+                assert used - {index} <= set(seen[worker][-8:])
+            seen[worker].append(index)
+    assert sorted(seen[0] + seen[1]) == list(range(24))
