@@ -12,14 +12,14 @@ folder, then, in one process with one OpenCV / torch thread (what a DataLoader w
    Gaussian targets (dotloc.targets.gaussian_targets on CPU);
 4. the DotDataset end to end, and through a DataLoader with ``--workers`` processes;
 5. the verdict, last: samples/s of one loader worker with the default recipe
-   (conf/data/upcount.yaml: photometric augmentation on the device, uint8 batches; and, opt-in,
-   mosaic partners from the batch) against all augmentation on the CPU (photometric=cpu, partners drawn
-   from the whole set and decoded, rotation and resized crop as separate transforms, float32
-   normalised in the worker; also the default recipe with geometry=separate), all measured in
-   alternating batches of the same frames (each path in turn first) so that a machine shared
-   with other work slows all alike. The device photometric time is measured on CPU tensors
-   and printed on its own line; it runs on the GPU in training and is not in the worker's
-   figure.
+   (conf/data/upcount.yaml: photometric augmentation on the device, uint8 batches) against all
+   augmentation on the CPU (photometric=cpu, partners drawn from the whole set and decoded,
+   rotation and resized crop as separate transforms, float32 normalised in the worker); also
+   the default recipe with geometry=separate, and the other mosaic partner choices. All are
+   measured in alternating batches of the same frames (each path in turn first), so that a
+   machine shared with other work slows all alike. The device photometric time is measured
+   on CPU tensors and printed on its own line; it runs on the GPU in training and is not in
+   the worker's figure.
 
 Usage: python benchmarks/bench_data.py [--samples 24] [--frames 8] [--points 300] [--workers 2]
        [--rounds 3] [--batch 8] [--verdict-only]
@@ -287,6 +287,13 @@ def verdict(root: Path, rounds: int, batch: int) -> str:
         "new": ("default recipe", default),
         "separate": ("default recipe, rotation and crop separate", (*default[:2], "separate")),
         "batch": ("device photometric, partners from the batch", ("device", "batch", default[2])),
+        "recent": (
+            "device photometric, partners from the worker's recent frames",
+            ("device", "recent", default[2]),
+        ),
+    }
+    paths = {  # the default recipe is measured once, under its own name
+        name: path for name, path in paths.items() if name == "new" or path[1] != default
     }
     modules = {
         name: DotDataModule("upcount", root, NETWORK, MASK, **common, **variant(*choice))

@@ -54,3 +54,36 @@ def test_normalizer_matches_the_formula_and_the_device_path() -> None:
     np.testing.assert_allclose(device[0].numpy(), expected, atol=1e-5)
     with pytest.raises(ConfigError, match="data.mean / data.std"):
         Normalizer((0.5, 0.5), (0.2, 0.2, 0.2))
+
+
+class _Images(torch.utils.data.Dataset):
+    def __init__(self, images: list[np.ndarray]) -> None:
+        self.images = images
+
+    def __len__(self) -> int:
+        return len(self.images)
+
+    def __getitem__(self, index: int) -> torch.Tensor:
+        return to_chw_uint8(self.images[index])
+
+
+def test_uint8_batches_are_stacked_channels_last_without_a_transpose() -> None:
+    from dotloc.data.collate import stack_images
+
+    rng = np.random.default_rng(1)
+    images = [rng.integers(0, 256, (6, 10, 3), dtype=np.uint8) for _ in range(4)]
+    view = to_chw_uint8(images[0])
+    assert view.shape == (3, 6, 10) and view.data_ptr() == images[0].ctypes.data  # no copy
+    expected = torch.from_numpy(np.stack([im.transpose(2, 0, 1) for im in images]))
+    batch = stack_images([to_chw_uint8(im) for im in images])
+    assert batch.shape == (4, 3, 6, 10) and torch.equal(batch, expected)
+    assert batch.is_contiguous(memory_format=torch.channels_last)
+    loader = torch.utils.data.DataLoader(_Images(images), batch_size=4, num_workers=1, collate_fn=stack_images)
+    from_worker = next(iter(loader))
+    assert torch.equal(from_worker, expected)
+    mean, std = (0.44, 0.45, 0.41), (0.22, 0.20, 0.21)
+    normalised = normalize_batch(from_worker, mean, std)
+    assert normalised.is_contiguous()
+    assert torch.equal(normalised, normalize_batch(expected, mean, std))
+    contiguous = [torch.from_numpy(im.transpose(2, 0, 1).copy()) for im in images]
+    assert stack_images(contiguous).is_contiguous()  # anything else: default_collate

@@ -6,7 +6,33 @@ from collections.abc import Sequence
 from typing import Any
 
 import torch
-from torch.utils.data import default_collate
+from torch.utils.data import default_collate, get_worker_info
+
+
+def stack_images(images: Sequence[torch.Tensor]) -> torch.Tensor:
+    """(3, H, W) images -> (B, 3, H, W), in shared memory inside a loader worker.
+
+    Channels-last views (:func:`~dotloc.data.network_input.to_chw_uint8`) are stacked in that
+    order, one plain copy per image; the batch then has channels-last strides (same values,
+    same shape) and is made contiguous on the device. Anything else goes to default_collate.
+    """
+    first = images[0]
+    channels_last = all(
+        image.dim() == 3 and image.shape == first.shape and image.dtype == first.dtype
+        and image.permute(1, 2, 0).is_contiguous()
+        for image in images
+    )
+    if not channels_last or first.is_contiguous():
+        return default_collate(list(images))
+    channels, height, width = first.shape
+    shape = (len(images), height, width, channels)
+    if get_worker_info() is not None:  # straight into shared memory, as default_collate does
+        storage = first._typed_storage()._new_shared(len(images) * first.numel(), device=first.device)
+        out = first.new(storage).view(shape)
+    else:
+        out = torch.empty(shape, dtype=first.dtype, device=first.device)
+    torch.stack([image.permute(1, 2, 0) for image in images], 0, out=out)
+    return out.permute(0, 3, 1, 2)
 
 
 def collate_samples(samples: Sequence[dict[str, Any] | None]) -> dict[str, Any]:
@@ -38,8 +64,7 @@ def collate_samples(samples: Sequence[dict[str, Any] | None]) -> dict[str, Any]:
             "sequence_name": [],
         }
     batch = {
-        # default_collate stacks straight into shared memory inside a loader worker
-        "image": default_collate([s["image"] for s in kept]),
+        "image": stack_images([s["image"] for s in kept]),
         "points": [s["points"] for s in kept],
         "point_altitude": [s["point_altitude"] for s in kept],
         "altitude": torch.tensor([s["altitude"] for s in kept], dtype=torch.float32),

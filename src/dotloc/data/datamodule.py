@@ -442,6 +442,7 @@ class DotDataModule(LightningDataModule):
         image = batch.get("image") if isinstance(batch, dict) else None
         if image is None or image.dtype != torch.uint8:
             return batch
+        image = image.contiguous()  # the workers stack in channels-last order (no transpose)
         trainer = getattr(self, "trainer", None)
         if trainer is not None and trainer.training and image.shape[0] > 0:
             photometric = self.device_photometric()

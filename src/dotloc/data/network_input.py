@@ -84,14 +84,21 @@ class Normalizer:
 
 
 def to_chw_uint8(image: np.ndarray) -> torch.Tensor:
-    """uint8 H x W x 3 -> uint8 3 x H x W tensor (normalised later, on the device)."""
-    return torch.from_numpy(np.stack(cv2.split(image)))
+    """uint8 H x W x 3 -> uint8 3 x H x W tensor (normalised later, on the device).
+
+    A view of the pixels in channels-last order, not a copy: the loader worker stacks the batch
+    in that order (one copy, :func:`~dotloc.data.collate.stack_images`) and the device makes
+    it contiguous (:func:`normalize_batch`), so the worker never transposes a 4K frame.
+    """
+    return torch.from_numpy(np.ascontiguousarray(image)).permute(2, 0, 1)
 
 
 def normalize_batch(
     images: torch.Tensor, mean: Sequence[float], std: Sequence[float]
 ) -> torch.Tensor:
-    """uint8 (B, 3, H, W) on any device -> float32 ``(x / 255 - mean) / std``."""
+    """uint8 (B, 3, H, W) on any device, in any memory order -> contiguous float32
+    ``(x / 255 - mean) / std``."""
+    images = images.contiguous()
     mean_t = torch.tensor(mean, device=images.device, dtype=torch.float32).view(1, 3, 1, 1)
     std_t = torch.tensor(std, device=images.device, dtype=torch.float32).view(1, 3, 1, 1)
     return (images.float() / 255.0 - mean_t) / std_t
