@@ -141,3 +141,24 @@ def test_train_crop_gives_native_resolution_tiles(tmp_path) -> None:
         assert ((pts_ >= 0) & (pts_ < torch.tensor([64.0, 32.0]))).all()
     val = next(iter(dm.val_dataloader()))
     assert val["image"].shape[-2:] == (128, 256)
+
+
+@pytest.mark.parametrize("shape", [(24, 40), (40, 24), (30, 30)], ids=["landscape", "portrait", "square"])
+def test_quarter_turn_pixels_match_turning_the_whole_frame(shape: tuple[int, int]) -> None:
+    """QuarterTurn turns only the part it keeps; the pixels are those of np.rot90 of the whole
+    frame, cropped and padded at the drawn offsets."""
+    height, width = shape
+    image = np.random.default_rng(0).integers(0, 256, (height, width, 3), dtype=np.uint8)
+    turn = QuarterTurn(p=1.0)
+    for factor in (1, 3):
+        for seed in range(6):
+            rng = np.random.default_rng(seed)
+            x = int(rng.integers(0, max(0, height - width) + 1))
+            y = int(rng.integers(0, max(0, width - height) + 1))
+            px = int(rng.integers(0, max(0, width - height) + 1))
+            py = int(rng.integers(0, max(0, height - width) + 1))
+            params = {"factor": factor, "crop_x": x, "crop_y": y, "pad_x": px, "pad_y": py}
+            expected = np.zeros_like(image)
+            kept = np.rot90(image, factor)[y : y + height, x : x + width]
+            expected[py : py + kept.shape[0], px : px + kept.shape[1]] = kept
+            assert np.array_equal(turn.apply(image, **params), expected)
