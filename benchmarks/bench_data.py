@@ -1,7 +1,8 @@
 """Training data pipeline speed at UP-COUNT size: samples/s per worker, split by stage.
 
 Writes a small UP-COUNT tree of 4K JPEGs (textured, ~4 MB each like real frames) into a temporary
-folder, then, in one process with one OpenCV / torch thread (what a DataLoader worker has):
+folder, then, in one process with one OpenCV / torch thread and freed memory kept in the heap
+(what a DataLoader worker has; ``--no-keep-memory``: glibc's default, as loaders had before):
 
 1. JPEG decode: OpenCV vs simplejpeg on the same files (when simplejpeg is installed);
 2. each augmentation transform alone (rotation and resized crop as separate transforms), and
@@ -45,6 +46,8 @@ from omegaconf import OmegaConf
 from dotloc.data import DotDataModule, collate_samples, read_image
 from dotloc.data.augment import augment, build_augmentation, seed_augmentation
 from dotloc.data.images import jpeg_decoder
+from dotloc.data.loader_worker import keep_freed_memory
+from dotloc.machine import cpu_name
 from dotloc.data.mosaic import mosaic
 from dotloc.data.network_input import Normalizer, fit_to_network, to_chw_uint8
 from dotloc.targets import gaussian_targets
@@ -351,9 +354,15 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=3, help="verdict: batches per path")
     parser.add_argument("--batch", type=int, default=8, help="verdict: batch size (the recipe's)")
     parser.add_argument("--verdict-only", action="store_true", help="skip sections 1-4")
+    parser.add_argument(
+        "--no-keep-memory",
+        action="store_true",
+        help="leave glibc's default of returning freed frames to the system (the loader before)",
+    )
     args = parser.parse_args()
     cv2.setNumThreads(1)
     torch.set_num_threads(1)
+    kept = False if args.no_keep_memory else keep_freed_memory()  # as in every loader worker
     with tempfile.TemporaryDirectory(prefix="bench_data_") as tmp:
         root = Path(tmp)
         start = time.perf_counter()
@@ -361,7 +370,8 @@ def main() -> None:
         paths = write_tree(root, args.frames, args.points, copies)
         print(
             f"wrote {args.frames} frames of {FRAME[0]}x{FRAME[1]} with {args.points} points each "
-            f"in {time.perf_counter() - start:.1f} s; JPEG decoder in use: {jpeg_decoder()}"
+            f"in {time.perf_counter() - start:.1f} s; JPEG decoder in use: {jpeg_decoder()}; "
+            f"freed memory kept in the heap (dotloc.data.loader_worker): {kept}; CPU: {cpu_name()}"
         )
         if args.verdict_only:
             print(verdict(root, args.rounds, args.batch))

@@ -10,6 +10,7 @@ import pytest
 import torch
 
 from dotloc.data import DATASET_STATS, DataWarning, DotDataModule
+from dotloc.data.loader_worker import init_worker
 from dotloc.errors import ConfigError, DataError
 from tests.data.trees import frame, write_dronecrowd, write_jpeg, write_upcount
 
@@ -203,6 +204,7 @@ def test_workers_and_reproducibility(upcount: Path) -> None:
         dm = module(upcount, num_workers=2, mosaic={"p": 1.0})
         loader = dm.train_dataloader()
         assert loader.persistent_workers and loader.num_workers == 2
+        assert loader.worker_init_fn.func is init_worker  # seeding, then freed memory kept
         return [b["image"] for b in loader]
 
     first, second = epoch(), epoch()

@@ -10,6 +10,7 @@ Validation, test and prediction: reader -> pad / resize -> normalise. Batches ar
 from __future__ import annotations
 
 import os
+from functools import partial
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -26,6 +27,7 @@ from dotloc.data.folder import ImageFolderDataset
 from dotloc.data.frame_cache import frame_cache
 from dotloc.data.frames import SIZE_MISMATCH, FrameDataset
 from dotloc.data.issues import IssueLog
+from dotloc.data.loader_worker import init_worker
 from dotloc.data.mosaic import MosaicConfig, MosaicDataset
 from dotloc.data.network_input import PAD_MODES, Normalizer, normalize_batch
 from dotloc.data.pipeline import ON_ERROR, DotDataset
@@ -402,7 +404,12 @@ class DotDataModule(LightningDataModule):
             prefetch_factor=self.prefetch_factor if self.num_workers > 0 else None,
             pin_memory=self.pin_memory,
             collate_fn=collate_samples,
+            worker_init_fn=partial(init_worker, rank=self._rank()) if self.num_workers > 0 else None,
         )
+
+    def _rank(self) -> int:
+        trainer = getattr(self, "trainer", None)
+        return 0 if trainer is None else int(trainer.global_rank)
 
     def _fit_epoch(self) -> int:
         """The training epoch about to run, 0 without a Trainer. A resumed run makes its first
