@@ -31,10 +31,10 @@ mosaic:
   p: 0.8
   split_range: [0.3, 0.7]
   partners: dataset          # dataset: drawn from the whole set (up to 4 decodes a sample);
-                             # recent: among the frames the loader worker loaded last (one
-                             # decode a sample); batch: other frames of the same batch (one
-                             # decode a sample; it costs the quickstart 7.0 in-style / 9.4
-                             # held-out L-mAP: docs/results.md "Photometric augmentation on the device")
+                             # recent: among the frames the loader worker loaded last, batch:
+                             # other frames of the same batch (one decode a sample either way;
+                             # they cost the quickstart 3.7 / 7.0 in-style and 7.1 / 9.4 held-out
+                             # L-mAP: docs/results.md "Photometric augmentation on the device")
   recent_frames: 32          # recent: frames kept per loader worker (25 MB each at 4K)
 augment:
   enabled: true

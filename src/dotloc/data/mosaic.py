@@ -24,7 +24,10 @@ mosaics draw on several batches' frames, not only their own. Each frame is still
 times an epoch on average and never in its own mosaic; what changes is when: within the next
 ``recent_frames`` samples of its worker. Until a worker has loaded three frames in an epoch
 its mosaics draw partners from the whole set. The buffer holds ``recent_frames`` decoded frames
-per worker (25 MB each at 4K) and starts empty every epoch.
+per worker (25 MB each at 4K) and starts empty every epoch. It costs accuracy too, less than
+``batch`` in-style: the quickstart with the last 32 frames lost 3.7 in-style and 7.1 held-out
+L-mAP against ``dataset`` (3 seeds, both intervals exclude 0). So ``dataset`` is every
+recipe's default, and ``recent`` and ``batch`` are options for decode-bound 4K training.
 
 A mosaic is a function of the seed, the epoch and the sample; with ``batch`` also of the batch's
 samples, with ``recent`` also of the worker's earlier samples of the epoch, which are set by
