@@ -148,7 +148,15 @@ def batch_dataset(n: int, p: float = 1.0, partners: str = "batch"):
 
 def frames_in(sample: dict) -> set[int]:
     """The frames a sample's pixels come from (frame i is flat at 10 + i)."""
-    return {int(v) - 10 for v in np.unique(sample["image"].numpy())}
+    return {int(v) - 10 for v in np.unique(np.asarray(sample["image"]))}
+
+
+def assert_partner_counts(per_epoch: np.ndarray, whole: float, p: float) -> None:
+    """Each frame a partner 3 p times an epoch on average, none left out or favoured, and a
+    share 1 - p of the samples whole."""
+    assert abs(per_epoch.mean() - 3 * p) < 0.1
+    assert per_epoch.min() > 1.0 and per_epoch.max() < 4.0
+    assert abs(whole - (1 - p)) < 0.05
 
 
 def test_batch_partners_decode_each_frame_once() -> None:
@@ -193,10 +201,7 @@ def test_batch_partner_distribution() -> None:
                 whole += used == {index}
                 for other in used - {index}:
                     uses[other] += 1
-    per_epoch = uses / epochs
-    assert abs(per_epoch.mean() - 3 * p) < 0.1
-    assert per_epoch.min() > 1.0 and per_epoch.max() < 4.0  # no frame left out or favoured
-    assert abs(whole / (n * epochs) - (1 - p)) < 0.05
+    assert_partner_counts(uses / epochs, whole / (n * epochs), p)
 
 
 def test_partners_option_is_checked() -> None:
@@ -219,7 +224,7 @@ def test_recent_partners_decode_each_frame_once_and_come_from_the_buffer() -> No
     order = [int(i) for i in np.random.default_rng(0).permutation(30)]
     for position, index in enumerate(order):
         sample = dataset[index]
-        used = {int(v) - 10 for v in np.unique(sample["image"])}
+        used = frames_in(sample)
         assert index in used and len(used) == 4  # its own quadrant and three distinct partners
         if position >= 3:
             assert used - {index} <= set(order[max(0, position - 6) : position])
@@ -265,14 +270,11 @@ def test_recent_partner_distribution() -> None:
     for epoch in range(epochs):
         dataset.set_epoch(epoch)
         for index in np.random.default_rng(epoch).permutation(n):
-            used = {int(v) - 10 for v in np.unique(dataset[int(index)]["image"])}
+            used = frames_in(dataset[int(index)])
             whole += used == {int(index)}
             for other in used - {int(index)}:
                 uses[other] += 1
-    per_epoch = uses / epochs
-    assert abs(per_epoch.mean() - 3 * p) < 0.1
-    assert per_epoch.min() > 1.0 and per_epoch.max() < 4.0  # no frame left out or favoured
-    assert abs(whole / (n * epochs) - (1 - p)) < 0.05
+    assert_partner_counts(uses / epochs, whole / (n * epochs), p)
 
 
 def test_recent_partners_in_loader_workers_come_from_the_same_worker() -> None:
