@@ -12,7 +12,10 @@ Rows (one table, also written as JSON):
    consumes (>= 1: the GPU never waits for data);
 5. ``fast_dev_run``: ``python src/train.py experiment=upcount_paper`` for one batch on a
    synthetic UP-COUNT tree of 4K frames;
-6. ``ddp``: a DDP start (NCCL) on every GPU of the machine: processes join, all-reduce, leave.
+6. ``ddp``: a DDP start (NCCL) on every GPU of the machine: processes join, all-reduce, leave;
+7. ``jpeg_decode``: one frame-sized JPEG decoded on the CPU (simplejpeg, else OpenCV) and by
+   nvjpeg on the GPU (``jpeg_decoder=nvjpeg`` of predict and eval): median ms of each and the
+   largest pixel difference between them.
 
 Without CUDA (``--tiny``, and always on a CPU) it runs the same rows small on the CPU: 256x160
 inputs, resnet18 (mit_b0 for the latency row), no pretrained weights, bf16 only, gloo with two
@@ -243,6 +246,30 @@ def ddp_start(cuda: bool, tmp: Path) -> dict:
             "s": round(time.perf_counter() - start, 1)}
 
 
+def jpeg_decode(sizes: dict, cuda: bool, repeats: int) -> dict:
+    """CPU and nvjpeg decode of one frame-sized JPEG (nvjpeg only with CUDA)."""
+    from dotloc.data.images import _nvjpeg_decode, decode_jpeg, jpeg_decoder
+
+    width, height = sizes["frame"]
+    rng = np.random.default_rng(0)
+    low = rng.integers(0, 255, (max(1, height // 16), max(1, width // 16), 3), dtype=np.uint8)
+    image = cv2.resize(low, (width, height), interpolation=cv2.INTER_CUBIC)
+    data = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, 92])[1].tobytes()
+    decoder = jpeg_decoder() if jpeg_decoder() != "nvjpeg" else "simplejpeg"
+    cpu = decode_jpeg(data, decoder=decoder)
+    cpu_ms = timed(lambda: decode_jpeg(data, decoder=decoder), repeats, lambda: None)
+    row: dict[str, Any] = {"row": "jpeg_decode", "size": f"{width}x{height}", "cpu": decoder,
+                           "cpu_ms": round(cpu_ms, 2)}
+    if not cuda:
+        return {**row, "nvjpeg_ms": None, "max_diff": None}
+    gpu = _nvjpeg_decode(data)
+    if gpu is None:
+        return {**row, "nvjpeg_ms": None, "max_diff": None, "error": "nvjpeg did not decode"}
+    row["nvjpeg_ms"] = round(timed(lambda: _nvjpeg_decode(data), repeats, torch.cuda.synchronize), 2)
+    row["max_diff"] = int(np.abs(gpu.astype(np.int16) - cpu.astype(np.int16)).max())
+    return row
+
+
 def table(rows: list[dict]) -> str:
     """One line per row: its name, then its fields."""
     lines = []
@@ -277,6 +304,7 @@ def run(tiny: bool, repeats: int, out: Path) -> dict:
                          "ratio": round(rows[-1]["samples_per_s"] / demand, 3)})
         rows.append(fast_dev_run(tree, sizes, Path(tmp) / "run", cuda))
         rows.append(ddp_start(cuda, Path(tmp)))
+    rows.append(jpeg_decode(sizes, cuda, repeats))
     gpu = torch.cuda.get_device_name(0) if cuda else None
     report = {"mode": "gpu" if cuda else "cpu-tiny", "gpu": gpu, "gpus": torch.cuda.device_count(),
               "cpu_cores": os.cpu_count(), "torch": torch.__version__, "rows": rows}

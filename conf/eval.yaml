@@ -32,6 +32,8 @@ bootstrap:
 # preds=: a labelled image without prediction file: error | empty (no detections) | skip
 missing: error
 write_predictions: true   # ckpt= and baseline=: write predictions/<stem>_loc.txt
+jpeg_decoder: auto        # auto (simplejpeg, else OpenCV) | simplejpeg | opencv | nvjpeg (on the
+                          # CUDA GPU; only with data.num_workers=0: loader workers decode on the CPU)
 overwrite: false          # hydra.run.dir= holding another run's records: refused; true: replace them
 
 # baseline=blob: the grid searched on the val split (dotloc.baselines.tune_blob_detector).

@@ -28,6 +28,8 @@ workers: 2              # threads decoding images ahead of the model (0: none)
 skip_unreadable: false  # skip (and list) unreadable images instead of stopping
 max_pixels: null        # refuse images declaring more pixels (decompression bombs); null:
                         # $DOTLOC_MAX_IMAGE_PIXELS, else 100000000 (12 4K frames)
+jpeg_decoder: auto      # auto (simplejpeg, else OpenCV) | simplejpeg | opencv | nvjpeg (on the
+                        # CUDA GPU, through torchvision; the CPU decodes where there is none)
 
 # Per-image files into <out>/ (counts.csv is always written)
 outputs:

@@ -271,6 +271,7 @@ EVAL: dict[str, Spec] = {
     "relative": boolean(),
     "write_predictions": boolean(),
     "mode": text("toolkit|strict", "toolkit or strict", "toolkit"),
+    "jpeg_decoder": text("auto|simplejpeg|opencv|nvjpeg", "auto, simplejpeg, opencv or nvjpeg", "nvjpeg"),
     "blob.sigmas": list_of(number(above=0), example="[1.0, 2.0]"),
     "blob.thresholds": list_of(number(), example="[0.01, 0.02]"),
     "blob.max_val_images": optional(integer(1, "20")),
@@ -282,6 +283,7 @@ EVAL: dict[str, Spec] = {
 PREDICT: dict[str, Spec] = {
     **INFERENCE,
     "max_pixels": optional(integer(1, "100000000")),
+    "jpeg_decoder": text("auto|simplejpeg|opencv|nvjpeg", "auto, simplejpeg, opencv or nvjpeg", "nvjpeg"),
     "workers": integer(0, "2"),
     "skip_unreadable": boolean(),
     "blob.sigma": number(above=0, example="2.0"),

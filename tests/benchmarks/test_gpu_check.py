@@ -44,7 +44,9 @@ def test_tiny_run_writes_every_row(gpu_check, tmp_path, capsys) -> None:
     report = gpu_check.main(["--tiny", "--repeats", "1", "--out", str(out)])
     assert json.loads(out.read_text()) == report and report["mode"] == "cpu-tiny"
     rows = {r["row"]: r for r in report["rows"]}
-    assert set(rows) == {"latency_bf16", "train_step", "loader", "supply_demand", "fast_dev_run", "ddp"}
+    assert set(rows) == {
+        "latency_bf16", "train_step", "loader", "supply_demand", "fast_dev_run", "ddp", "jpeg_decode"
+    }
     steps = [r for r in report["rows"] if r["row"] == "train_step"]
     assert [(r["batch"], r["precision"]) for r in steps] == [(2, "bf16-mixed"), (4, "bf16-mixed")]
     assert rows["loader"]["samples_per_s"] > 0
@@ -54,3 +56,9 @@ def test_tiny_run_writes_every_row(gpu_check, tmp_path, capsys) -> None:
     assert rows["fast_dev_run"]["ok"], rows["fast_dev_run"].get("error")
     assert rows["ddp"] == {**rows["ddp"], "backend": "gloo", "processes": 2, "ok": True}
     assert "cpu-tiny" in capsys.readouterr().out
+
+
+def test_jpeg_decode_row_on_the_cpu(gpu_check) -> None:
+    row = gpu_check.jpeg_decode(gpu_check.TINY, False, 2)
+    assert row["row"] == "jpeg_decode" and row["size"] == "256x144" and row["cpu_ms"] > 0
+    assert row["nvjpeg_ms"] is None and row["max_diff"] is None  # nothing measured without CUDA

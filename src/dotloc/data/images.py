@@ -7,6 +7,11 @@ a word. Without simplejpeg, or for CMYK JPEGs, OpenCV decodes; every other forma
 TIFF, WebP) always goes through OpenCV. Grayscale, gray+alpha, RGBA and 16-bit images are
 converted to 8-bit RGB (alpha dropped, 16-bit values rounded to 8 bits).
 
+``jpeg_decoder=nvjpeg`` (src/predict.py, src/eval.py; ``$DOTLOC_JPEG_DECODER`` for every
+reader) decodes JPEGs on a CUDA GPU with nvjpeg through torchvision and hands back the same
+H x W x 3 array. Where it cannot (no CUDA; a loader worker process, which cannot use CUDA; a
+file nvjpeg refuses) the CPU decodes, after one warning that says why.
+
 Two things are read from the file's header before anything is decoded:
 
 * its declared size: a file declaring more than the pixel limit (:data:`DEFAULT_MAX_PIXELS`,
@@ -54,9 +59,46 @@ _ORIENTATION_TAG = 0x0112
 _JPEG_SOF = {0xC0, 0xC1, 0xC2, 0xC3, 0xC5, 0xC6, 0xC7, 0xC9, 0xCA, 0xCB, 0xCD, 0xCE, 0xCF}
 
 
+#: JPEG decoders: two on the CPU, and nvjpeg on a CUDA GPU (through torchvision).
+JPEG_DECODERS = ("simplejpeg", "opencv", "nvjpeg")
+#: The environment variable that picks the JPEG decoder of every :func:`read_image` call.
+JPEG_DECODER_ENV = "DOTLOC_JPEG_DECODER"
+_warned_nvjpeg: set[str] = set()
+
+
 def jpeg_decoder() -> str:
-    """Name of the JPEG decoder :func:`read_image` uses: ``"simplejpeg"`` or ``"opencv"``."""
+    """Name of the JPEG decoder :func:`read_image` uses by default: ``$DOTLOC_JPEG_DECODER``
+    when set (``auto`` or one of :data:`JPEG_DECODERS`), else the fastest CPU decoder installed
+    (``"simplejpeg"``, or ``"opencv"``).
+
+    Raises:
+        ConfigError: the variable names no decoder.
+    """
+    chosen = os.environ.get(JPEG_DECODER_ENV, "").strip().lower()
+    if chosen and chosen != "auto":
+        if chosen not in JPEG_DECODERS:
+            raise ConfigError(
+                f"{JPEG_DECODER_ENV}={chosen!r}: choose auto or one of {list(JPEG_DECODERS)} "
+                f"(jpeg_decoder=... in src/predict.py and src/eval.py sets it)"
+            )
+        return chosen
     return "simplejpeg" if simplejpeg is not None else "opencv"
+
+
+def use_jpeg_decoder(name: str | None) -> str:
+    """Make ``name`` (``auto``, None or one of :data:`JPEG_DECODERS`) the decoder of this
+    process and of the loader workers it starts; returns the decoder in use.
+
+    Raises:
+        ConfigError: an unknown name, naming the ``jpeg_decoder`` option.
+    """
+    value = "auto" if name is None else str(name).strip().lower()
+    if value != "auto" and value not in JPEG_DECODERS:
+        raise ConfigError(
+            f"jpeg_decoder: got {name!r}; choose auto or one of {list(JPEG_DECODERS)}"
+        )
+    os.environ[JPEG_DECODER_ENV] = value
+    return jpeg_decoder()
 
 
 def max_pixels_limit(max_pixels: int | None = None) -> int:
@@ -96,7 +138,8 @@ def read_image(
 
     Args:
         path: the image file.
-        decoder: ``"simplejpeg"`` or ``"opencv"`` for JPEG files; None picks the fastest installed.
+        decoder: one of :data:`JPEG_DECODERS` for JPEG files (``"nvjpeg"`` decodes on a CUDA
+            GPU, on the CPU where there is none); None: :func:`jpeg_decoder`.
         max_pixels: refuse a file declaring more pixels than this (before decoding it); None:
             :func:`max_pixels_limit` (``$DOTLOC_MAX_IMAGE_PIXELS``, else 100 million).
 
@@ -306,8 +349,13 @@ def decode_jpeg(data: bytes, name: str = "JPEG data", decoder: str | None = None
 
 
 def _read_jpeg(data: bytes, path: Path, decoder: str) -> np.ndarray:
-    if decoder not in ("simplejpeg", "opencv"):
-        raise DataError(f"unknown JPEG decoder {decoder!r}; use 'simplejpeg' or 'opencv'")
+    if decoder not in JPEG_DECODERS:
+        raise DataError(f"unknown JPEG decoder {decoder!r}; use one of {list(JPEG_DECODERS)}")
+    if decoder == "nvjpeg":
+        image = _nvjpeg_decode(data)
+        if image is not None:
+            return image
+        decoder = "simplejpeg"  # no GPU here, or nvjpeg refused the file: the CPU decides
     if decoder == "simplejpeg" and simplejpeg is not None:
         try:
             colorspace = simplejpeg.decode_jpeg_header(data)[2]
@@ -319,6 +367,34 @@ def _read_jpeg(data: bytes, path: Path, decoder: str) -> np.ndarray:
     if _JPEG_END not in data[-1024:]:
         raise DataError(f"JPEG file {path} is truncated (no end-of-image marker): copy it again")
     return _to_rgb8(_cv2_decode(data, path), path)
+
+
+def _nvjpeg_decode(data: bytes) -> np.ndarray | None:
+    """JPEG bytes decoded on the GPU by nvjpeg (torchvision), as an H x W x 3 array; None
+    where that cannot be done (no CUDA, a loader worker process, a JPEG nvjpeg refuses), with
+    one warning per reason, so that the caller decodes on the CPU."""
+    import torch
+    from torch.utils.data import get_worker_info
+
+    reason = None
+    if not torch.cuda.is_available():
+        reason = "CUDA is not available"
+    elif get_worker_info() is not None:
+        reason = "a loader worker process cannot use CUDA (set data.num_workers=0)"
+    if reason is None:
+        try:
+            from torchvision.io import ImageReadMode
+            from torchvision.io import decode_jpeg as gpu_decode
+
+            encoded = torch.frombuffer(bytearray(data), dtype=torch.uint8)
+            decoded = gpu_decode(encoded, mode=ImageReadMode.RGB, device="cuda")
+            return decoded.permute(1, 2, 0).contiguous().cpu().numpy()
+        except (RuntimeError, ValueError) as error:
+            reason = f"nvjpeg could not decode a file ({str(error).splitlines()[0]})"
+    if reason not in _warned_nvjpeg:
+        _warned_nvjpeg.add(reason)
+        warnings.warn(f"jpeg_decoder=nvjpeg: {reason}; decoding on the CPU", stacklevel=3)
+    return None
 
 
 def _cv2_decode(data: bytes, path: Path) -> np.ndarray:

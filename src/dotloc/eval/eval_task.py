@@ -17,6 +17,7 @@ from omegaconf import OmegaConf
 from rich.console import Console
 
 from dotloc.checkpoint_path import checkpoint_option
+from dotloc.data.images import use_jpeg_decoder
 from dotloc.errors import ConfigError
 from dotloc.eval.evaluate import evaluate_blob, evaluate_checkpoint, evaluate_predictions
 from dotloc.eval.loading import check_image_split
@@ -78,6 +79,7 @@ def check_config(cfg: Any) -> str:
 def evaluate_config(cfg: Any) -> tuple[str, EvaluationResult]:
     """The evaluation ``cfg`` describes (after :func:`check_config`): its source and result."""
     which = check_config(cfg)
+    use_jpeg_decoder(cfg.get("jpeg_decoder"))
     data = OmegaConf.to_container(cfg.data, resolve=True)
     scoring = ScoringOptions.from_config(cfg)
     progress = bool(cfg.get("progress", True))

@@ -21,7 +21,7 @@ from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from dotloc.checkpoint_path import checkpoint_option
-from dotloc.data.images import max_pixels_limit
+from dotloc.data.images import max_pixels_limit, use_jpeg_decoder
 from dotloc.data.sources import InputSource, is_predict_output, resolve_input
 from dotloc.errors import ConfigError
 from dotloc.inference.detectors import Detector, build_detector
@@ -253,6 +253,7 @@ def run_predict(cfg: DictConfig | Mapping[str, Any], detector: Detector | None =
     overwrite = cfg.get("overwrite", False)
     out = check_output_dir(output_dir(cfg), overwrite)
     max_pixels = max_pixels_limit(cfg.get("max_pixels"))
+    use_jpeg_decoder(cfg.get("jpeg_decoder"))
     source: InputSource = resolve_input(str(cfg.input))
     info: dict[str, Any]
     if detector is None:
