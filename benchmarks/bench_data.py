@@ -16,7 +16,8 @@ folder, then, in one process with one OpenCV / torch thread and freed memory kep
    (conf/data/upcount.yaml: photometric augmentation on the device, uint8 batches) against all
    augmentation on the CPU (photometric=cpu, partners drawn from the whole set and decoded,
    rotation and resized crop as separate transforms, float32 normalised in the worker); also
-   the default recipe with geometry=separate, and the other mosaic partner choices. All are
+   the default recipe with geometry=separate, with its decoded frames cached (data.cache=uint8,
+   written in the warm-up), and the other mosaic partner choices. All are
    measured in alternating batches of the same frames (each path in turn first), so that a
    machine shared with other work slows all alike. The device photometric time is measured
    on CPU tensors and printed on its own line; it runs on the GPU in training and is not in
@@ -298,8 +299,13 @@ def verdict(root: Path, rounds: int, batch: int) -> str:
     paths = {  # the default recipe is measured once, under its own name
         name: path for name, path in paths.items() if name == "new" or path[1] != default
     }
+    paths["cache"] = ("default recipe, decoded frames cached (data.cache=uint8)", default)
+    cached = {"cache": "uint8", "cache_dir": root / "frame_cache"}  # written in the warm-up
     modules = {
-        name: DotDataModule("upcount", root, NETWORK, MASK, **common, **variant(*choice))
+        name: DotDataModule(
+            "upcount", root, NETWORK, MASK, **common, **variant(*choice),
+            **(cached if name == "cache" else {}),
+        )
         for name, (_, choice) in paths.items()
     }
     sets = {name: module.build_dataset("train") for name, module in modules.items()}
@@ -307,8 +313,9 @@ def verdict(root: Path, rounds: int, batch: int) -> str:
     n = len(sets["new"])
     rng = np.random.default_rng(0)
     seconds = dict.fromkeys([*paths, "device"], 0.0)
-    for dataset in sets.values():  # warm up every path
-        collate_samples(dataset.__getitems__(list(range(min(n, batch)))))
+    for dataset in sets.values():  # warm up every path (and write the cache)
+        for start in range(0, n, batch):
+            collate_samples(dataset.__getitems__(list(range(start, min(n, start + batch)))))
     names = list(sets)
     for round_ in range(rounds):
         indices = [int(i) for i in rng.permutation(n)[:batch]]
