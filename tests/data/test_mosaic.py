@@ -226,15 +226,15 @@ def test_recent_partners_decode_each_frame_once_and_come_from_the_buffer() -> No
         sample = dataset[index]
         used = frames_in(sample)
         assert index in used and len(used) == 4  # its own quadrant and three distinct partners
-        if position >= 3:
-            assert used - {index} <= set(order[max(0, position - 6) : position])
+        if position >= 6:
+            assert used - {index} <= set(order[position - 6 : position])
         assert len(sample["points"]) == 32 * 24  # every pixel's point, once
-    # the first three samples decode partners (the buffer is too small); then one decode each
-    assert len(source.calls) == 3 * 4 + 27
-    assert sorted(source.calls[-27:]) == sorted(order[3:])
+    # until the buffer holds its 6 frames, partners are decoded; then one decode a sample
+    assert len(source.calls) == 6 * 4 + 24
+    assert sorted(source.calls[-24:]) == sorted(order[6:])
 
 
-def test_recent_buffer_is_bounded_read_only_and_starts_empty_each_epoch() -> None:
+def test_recent_buffer_is_bounded_read_only_and_carries_over_epochs() -> None:
     source, dataset = recent_dataset(12, frames=4)
     for index in range(10):
         dataset[index]
@@ -244,9 +244,10 @@ def test_recent_buffer_is_bounded_read_only_and_starts_empty_each_epoch() -> Non
         kept[0, 0, 0] = 0
     dataset.set_epoch(1)
     calls = len(source.calls)
-    dataset[10]
-    assert len(source.calls) - calls == 4  # new epoch: no frames yet, the partners are decoded
-    assert [i for i, _ in dataset._recent] == [10]
+    used = frames_in(dataset[10])
+    assert len(source.calls) - calls == 1  # the buffer is full: one decode, no partner decodes
+    assert used - {10} <= {6, 7, 8, 9}
+    assert [i for i, _ in dataset._recent] == [7, 8, 9, 10]
 
 
 def test_recent_mosaics_are_reproducible() -> None:
@@ -262,9 +263,11 @@ def test_recent_mosaics_are_reproducible() -> None:
 
 def test_recent_partner_distribution() -> None:
     """As with dataset partners, each frame is a partner about 3 p times an epoch, never in
-    its own mosaic, and a fifth of the samples stay whole at p 0.8."""
+    its own mosaic, and a fifth of the samples stay whole at p 0.8, with a buffer half the
+    epoch long. (Each load has the same chances: it is in the buffer for the next W samples,
+    which draw only from a full buffer; the first test checks both.)"""
     n, epochs, p = 40, 25, 0.8
-    _, dataset = recent_dataset(n, p=p, frames=16)
+    _, dataset = recent_dataset(n, p=p, frames=20)
     uses = np.zeros(n)
     whole = 0
     for epoch in range(epochs):
@@ -279,7 +282,7 @@ def test_recent_partner_distribution() -> None:
 
 def test_recent_partners_in_loader_workers_come_from_the_same_worker() -> None:
     """Batch b goes to worker b mod num_workers; its mosaics' partners are frames that worker
-    loaded earlier in the epoch (after its first few samples)."""
+    loaded earlier in the epoch (once its buffer is full)."""
     import torch
 
     from dotloc.data import collate_samples
@@ -296,7 +299,7 @@ def test_recent_partners_in_loader_workers_come_from_the_same_worker() -> None:
         for k, index in enumerate(batch["index"].tolist()):
             used = {int(v) - 10 for v in np.unique(batch["image"][k].numpy())}
             assert index in used and len(used) == 4
-            if len(seen[worker]) >= 3:
+            if len(seen[worker]) >= 8:
                 assert used - {index} <= set(seen[worker][-8:])
             seen[worker].append(index)
     assert sorted(seen[0] + seen[1]) == list(range(24))

@@ -17,21 +17,25 @@ fewer than four samples falls back to ``dataset``. That costs accuracy: the quic
 with ``batch`` lost 7.0 in-style and 9.4 held-out L-mAP against ``dataset`` (3 seeds, both
 intervals exclude 0; docs/results.md).
 
-``recent`` draws them among the last ``recent_frames`` frames the same loader worker loaded in
-this epoch (its earlier samples, each a uniform random frame of the epoch's order), as detector
-libraries that keep a buffer of recent images do: a sample costs one decode, and a batch's
-mosaics draw on several batches' frames, not only their own. Each frame is still a partner 3 p
-times an epoch on average and never in its own mosaic; what changes is when: within the next
-``recent_frames`` samples of its worker. Until a worker has loaded three frames in an epoch
-its mosaics draw partners from the whole set. The buffer holds ``recent_frames`` decoded frames
-per worker (25 MB each at 4K) and starts empty every epoch. It costs accuracy too, less than
-``batch`` in-style: the quickstart with the last 32 frames lost 3.7 in-style and 7.1 held-out
-L-mAP against ``dataset`` (3 seeds, both intervals exclude 0). So ``dataset`` is every
-recipe's default, and ``recent`` and ``batch`` are options for decode-bound 4K training.
+``recent`` draws them among the last ``recent_frames`` frames the same loader worker loaded
+(its earlier samples, each a uniform random frame of its epoch's order), as detector libraries
+that keep a buffer of recent images do: a sample costs one decode, and a batch's mosaics draw
+on several batches' frames, not only their own. Every frame is in the buffer for the next
+``recent_frames`` samples of its worker, the buffer carrying over from one epoch to the next,
+so each frame is a partner 3 p times on average and never in its own mosaic, as with
+``dataset``; what changes is when. Until the buffer is full (a worker's first
+``recent_frames`` samples, and again after a resume) the partners are drawn from the whole set:
+drawing from a buffer still filling would make its first frames everybody's partners (the
+k-th frame loaded is drawn with probability 3 / k). The buffer holds ``recent_frames`` decoded
+frames per worker (25 MB each at 4K). It costs accuracy too, less than ``batch`` in-style: the
+quickstart with the last 32 frames lost 3.7 in-style and 7.1 held-out L-mAP against
+``dataset`` (3 seeds, both intervals exclude 0). So ``dataset`` is every recipe's default, and
+``recent`` and ``batch`` are options for decode-bound 4K training.
 
 A mosaic is a function of the seed, the epoch and the sample; with ``batch`` also of the batch's
-samples, with ``recent`` also of the worker's earlier samples of the epoch, which are set by
-the seed and ``data.num_workers`` (batch ``b`` goes to worker ``b mod num_workers``).
+samples, with ``recent`` also of the worker's earlier samples, which are set by the seed and
+``data.num_workers`` (batch ``b`` goes to worker ``b mod num_workers``) in a run that is not
+resumed.
 """
 
 from __future__ import annotations
@@ -177,7 +181,6 @@ class MosaicDataset(Dataset):
         self.issues = issues if issues is not None else IssueLog("mosaic")
         self.random = SampleRandom(salt=1)
         self._recent: deque[tuple[int, dict[str, Any]]] = deque(maxlen=self.config.recent_frames)
-        self._recent_epoch = -1
 
     def __len__(self) -> int:
         return len(self.source)
@@ -203,12 +206,10 @@ class MosaicDataset(Dataset):
         self, index: int, base: dict[str, Any], use_mosaic: bool, rng: np.random.Generator
     ) -> dict[str, Any]:
         """``partners=recent``: partners from this worker's buffer, then ``base`` joins it."""
-        if self._recent_epoch != self.random.epoch:  # a new epoch starts with an empty buffer
-            self._recent.clear()
-            self._recent_epoch = self.random.epoch
         out = base
         if use_mosaic:
-            others = [sample for other, sample in self._recent if other != index]
+            full = len(self._recent) == self._recent.maxlen
+            others = [sample for other, sample in self._recent if other != index] if full else []
             if len(others) >= 3:
                 chosen = rng.choice(len(others), size=3, replace=False)
                 partners = [others[int(k)] for k in chosen]
