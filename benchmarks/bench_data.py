@@ -313,9 +313,12 @@ def verdict(root: Path, rounds: int, batch: int) -> str:
     n = len(sets["new"])
     rng = np.random.default_rng(0)
     seconds = dict.fromkeys([*paths, "device"], 0.0)
-    for dataset in sets.values():  # warm up every path (and write the cache)
-        for start in range(0, n, batch):
-            collate_samples(dataset.__getitems__(list(range(start, min(n, start + batch)))))
+    # warm up every path, write the cache, and fill the recent-frames buffer (the steady state)
+    passes = max(1, -(-int(options["mosaic"].get("recent_frames", 32)) // n))
+    for dataset in sets.values():
+        for start in range(0, passes * n, batch):
+            indices = [i % n for i in range(start, min(passes * n, start + batch))]
+            collate_samples(dataset.__getitems__(indices))
     names = list(sets)
     for round_ in range(rounds):
         indices = [int(i) for i in rng.permutation(n)[:batch]]
