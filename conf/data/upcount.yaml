@@ -33,7 +33,7 @@ mosaic:
   partners: dataset          # dataset: drawn from the whole set (up to 4 decodes a sample);
                              # recent: among the frames the loader worker loaded last, batch:
                              # other frames of the same batch (one decode a sample either way;
-                             # they cost the quickstart 3.7 / 7.0 in-style and 7.1 / 9.4 held-out
+                             # they cost the quickstart 4.0 / 7.0 in-style and 4.2 / 9.4 held-out
                              # L-mAP: docs/results.md "Photometric augmentation on the device")
   recent_frames: 32          # recent: frames kept per loader worker (25 MB each at 4K)
 augment:

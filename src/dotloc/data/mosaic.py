@@ -27,9 +27,9 @@ so each frame is a partner 3 p times on average and never in its own mosaic, as 
 ``recent_frames`` samples, and again after a resume) the partners are drawn from the whole set:
 drawing from a buffer still filling would make its first frames everybody's partners (the
 k-th frame loaded is drawn with probability 3 / k). The buffer holds ``recent_frames`` decoded
-frames per worker (25 MB each at 4K). It costs accuracy too, less than ``batch`` in-style: the
-quickstart with the last 32 frames lost 3.7 in-style and 7.1 held-out L-mAP against
-``dataset`` (3 seeds, both intervals exclude 0). So ``dataset`` is every recipe's default, and
+frames per worker (25 MB each at 4K). It costs accuracy too, less than ``batch``: the quickstart with
+the last 32 frames lost 4.0 in-style and 4.2 held-out L-mAP against ``dataset`` (3 seeds, both
+intervals exclude 0). So ``dataset`` is every recipe's default, and
 ``recent`` and ``batch`` are options for decode-bound 4K training.
 
 A mosaic is a function of the seed, the epoch and the sample; with ``batch`` also of the batch's
