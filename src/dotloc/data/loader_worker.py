@@ -6,8 +6,9 @@
    allocates several (decode, mosaic, warp, pad), and by default glibc returns such blocks to
    the system and page-faults them in again, zeroed, for the next sample. Kept, the next
    sample reuses them: the worker's memory stays at its peak instead of going up and down,
-   and the default 4K recipe prepares a sample in about a quarter less time
-   (``benchmarks/bench_data.py``). Elsewhere than glibc (macOS, musl) nothing is changed.
+   and one worker prepared a sample of the default 4K recipe in 227 ms instead of 268 ms
+   (``benchmarks/bench_data.py`` with and without ``--no-keep-memory``, 2 AMD EPYC cores).
+   Elsewhere than glibc (macOS, musl) nothing is changed.
 """
 
 from __future__ import annotations
