@@ -9,7 +9,7 @@ the sample it replaces, so one mosaic costs four decodes but a single augmentati
 Where the partners come from (``partners``): ``dataset`` draws three other frames of the whole
 set and decodes them (four decodes a mosaic); ``batch`` draws them among the other frames of
 the same training batch, which the loader worker decodes anyway, so a sample costs one decode
-(a 4K JPEG is ~100 ms of a loader worker's ~200 ms a sample). Each mosaic's partners are still
+(a 4K JPEG is about 60 ms on one core, most of a 4K sample's time). Each mosaic's partners are still
 three distinct other frames, each uniformly distributed over the set (a batch is a uniform
 random subset of it); what changes is that they are frames of the same gradient step, so one
 frame can appear in up to four samples of a batch (its own, and as a partner), and a batch of
@@ -27,9 +27,9 @@ so each frame is a partner 3 p times on average and never in its own mosaic, as 
 ``recent_frames`` samples, and again after a resume) the partners are drawn from the whole set:
 drawing from a buffer still filling would make its first frames everybody's partners (the
 k-th frame loaded is drawn with probability 3 / k). The buffer holds ``recent_frames`` decoded
-frames per worker (25 MB each at 4K). It costs accuracy too, less than ``batch``: the quickstart with
-the last 32 frames lost 4.0 in-style and 4.2 held-out L-mAP against ``dataset`` (3 seeds, both
-intervals exclude 0). So ``dataset`` is every recipe's default, and
+frames per worker (25 MB each at 4K). It costs accuracy too, less than ``batch``: the
+quickstart with the last 32 frames lost 4.0 in-style and 4.2 held-out L-mAP against
+``dataset`` (3 seeds, both intervals exclude 0). So ``dataset`` is every recipe's default, and
 ``recent`` and ``batch`` are options for decode-bound 4K training.
 
 A mosaic is a function of the seed, the epoch and the sample; with ``batch`` also of the batch's
