@@ -10,8 +10,8 @@ Validation, test and prediction: reader -> pad / resize -> normalise. Batches ar
 from __future__ import annotations
 
 import os
-from functools import partial
 from collections.abc import Mapping, Sequence
+from functools import partial
 from pathlib import Path
 from typing import Any
 

@@ -377,10 +377,10 @@ def _nvjpeg_decode(data: bytes) -> np.ndarray | None:
     from torch.utils.data import get_worker_info
 
     reason = None
-    if not torch.cuda.is_available():
-        reason = "CUDA is not available"
-    elif get_worker_info() is not None:
+    if get_worker_info() is not None:  # asked first: a forked worker must not touch CUDA at all
         reason = "a loader worker process cannot use CUDA (set data.num_workers=0)"
+    elif not torch.cuda.is_available():
+        reason = "CUDA is not available"
     if reason is None:
         try:
             from torchvision.io import ImageReadMode
