@@ -30,6 +30,7 @@ from dotloc.option_types import check_config, check_train_options
 from dotloc.reporting.seed_groups import group_runs
 from dotloc.training.config import model_arguments, resolve_train_config
 from dotloc.training.csv_log import keep_csv_history
+from dotloc.training.init_weights import load_initial_weights
 from dotloc.training.loggers import run_identity
 from dotloc.training.module import DotModule
 from dotloc.training.nonfinite import NonFiniteGuard
@@ -310,6 +311,8 @@ def _fit_and_test(cfg: DictConfig, run_dir: Path, ckpt_path: Path | None, first:
         check_splits(test_dm, ("test",))
         extra_tests = held_out_test(cfg, test_dm)
     module = build_module(cfg, datamodule)
+    if cfg.get("init_weights") and ckpt_path is None:  # a resumed run has its own weights
+        load_initial_weights(module, cfg.init_weights)
     summary = run_summary(cfg)
     loggers = build_loggers(cfg, summary)
     callbacks = build_callbacks(cfg, summary, has_logger=bool(loggers))
