@@ -16,6 +16,11 @@ and pooled (95 % interval by resampling flights), points against people per fram
 confidences separate true from false points (AUROC, ECE;
 :mod:`dotloc.evaluation.calibration`). Prints a Markdown table and writes ``--json``.
 
+``threshold``: on validation flights (seed 1, never scored), recall and precision at each
+candidate threshold, and the operating threshold that holds on every set
+(:mod:`dotloc.evaluation.operating_point`); ``detection`` and ``ablation`` take it as
+``--threshold``, and ``src/export.py format=weights threshold=`` stores it with the weights.
+
 ``ablation``: on synthetic flights (``python -m dotloc.data.synthetic.flights``), detections
 simulated from the ground truth (:mod:`dotloc.tracking.simulate`) or, with ``--ckpt``, from a
 trained checkpoint, the tracker variants of
@@ -29,6 +34,8 @@ trained checkpoint, the tracker variants of
     python benchmarks/bench_tracking.py ablation --flights data/flights --ckpt best.ckpt
     python benchmarks/bench_tracking.py detection --flights data/flights data/flights_b \\
         --ckpt best.ckpt --radius 10 --json detection.json
+    python benchmarks/bench_tracking.py threshold --flights data/flights_a data/flights_a_hd \\
+        --ckpt best.ckpt --json threshold.json
 """
 
 from __future__ import annotations
@@ -194,12 +201,13 @@ def run_speed(args: argparse.Namespace) -> dict:
     return result
 
 
-def checkpoint_detector(ckpt: str) -> tuple[Callable, dict]:
+def checkpoint_detector(ckpt: str, threshold: float | None = None) -> tuple[Callable, dict]:
     """The detector of checkpoint ``ckpt`` with its own extraction settings (its operating
-    threshold) and what it is (``info``: kind, path, device, threshold, ...)."""
+    threshold, unless ``threshold`` is given) and what it is (``info``: kind, path, device,
+    threshold, ...)."""
     from dotloc.inference.predict_task import detector_from_config
 
-    return detector_from_config({"ckpt": ckpt, "device": "auto"})
+    return detector_from_config({"ckpt": ckpt, "device": "auto", "threshold": threshold})
 
 
 def network_detections(
@@ -254,7 +262,10 @@ def run_ablation(args: argparse.Namespace) -> list[dict]:
         miss=args.miss, false_positives=args.false_positives, jitter=args.jitter, seed=args.seed
     )
     sequences = open_sequences(args.flights)
-    cached = network_detections(args.ckpt, sequences) if args.ckpt else None
+    cached = None
+    if args.ckpt:
+        detector, _info = checkpoint_detector(args.ckpt, getattr(args, "threshold", None))
+        cached = network_detections(args.ckpt, sequences, detector)
     rows = []
     known = [v[0] for v in VARIANTS] + ["norfair (Kalman, + CMC)"]
     if args.reference not in known:
@@ -463,7 +474,7 @@ def run_detection(args: argparse.Namespace, detector: Callable | None = None) ->
 
     info: dict = {"kind": "custom"}
     if detector is None:
-        detector, info = checkpoint_detector(args.ckpt)
+        detector, info = checkpoint_detector(args.ckpt, getattr(args, "threshold", None))
     resampling = Resampling(n_boot=args.n_boot, seed=args.seed)
     sets, rows = [], []
     for root in args.flights:
@@ -499,6 +510,50 @@ def run_detection(args: argparse.Namespace, detector: Callable | None = None) ->
         "n_boot": args.n_boot,
         "cpu": cpu_name(),
         "flight_sets": sets,
+    }
+
+
+def run_threshold(args: argparse.Namespace, detector: Callable | None = None) -> dict:
+    """Detection recall and precision at ``--radius`` px at each of ``--thresholds`` on every
+    ``--flights`` set (validation flights), and the threshold ``--rule`` chooses for all of them
+    (:mod:`dotloc.evaluation.operating_point`). ``detector`` replaces the checkpoint's (tests);
+    it must extract at the lowest threshold or below."""
+    from dotloc.evaluation.operating_point import check_thresholds, choose_threshold, threshold_sweep
+    from dotloc.tracking.run import open_sequences
+
+    levels = check_thresholds(args.thresholds)
+    info: dict = {"kind": "custom"}
+    if detector is None:
+        detector, info = checkpoint_detector(args.ckpt, levels[0])
+    sweeps = {}
+    for root in args.flights:
+        sequences = [s for s in open_sequences(root) if s.gt is not None]
+        if not sequences:
+            raise SystemExit(f"--flights {root}: no sequence with gt/gt.txt there.")
+        detections = network_detections(args.ckpt, sequences, detector)
+        frames = [f for seq in sequences for f in flight_frames(seq, detections[seq.name])]
+        sweeps[str(root)] = threshold_sweep(frames, levels, args.radius)
+    chosen = choose_threshold(sweeps, args.rule)
+    names = list(sweeps)
+    print(f"\nDetections at {args.radius:g} px; recall / precision / points per frame per set:\n")
+    print("| threshold | " + " | ".join(names) + " |")
+    print("|---:|" + "---:|" * len(names))
+    for i, t in enumerate(levels):
+        cells = [
+            f"{sweeps[n][i].recall:.3f} / {sweeps[n][i].precision:.3f} / {sweeps[n][i].points_per_frame:.1f}"
+            for n in names
+        ]
+        mark = " **chosen**" if t == chosen else ""
+        print(f"| {t:g}{mark} | " + " | ".join(cells) + " |", flush=True)
+    print(f"\nchosen threshold ({args.rule}): {chosen:g}")
+    return {
+        "radius": args.radius,
+        "ckpt": args.ckpt,
+        "rule": args.rule,
+        "chosen_threshold": chosen,
+        "detector": info,
+        "cpu": cpu_name(),
+        "flight_sets": {n: [r.as_dict() for r in sweep] for n, sweep in sweeps.items()},
     }
 
 
@@ -600,7 +655,30 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     d.add_argument("--bins", type=int, default=10, help="confidence bins of the ECE")
     d.add_argument("--n-boot", type=int, default=1000, help="bootstrap replicates")
     d.add_argument("--seed", type=int, default=0, help="bootstrap seed")
-    for q in (s, a, c, d):
+    o = sub.add_parser(
+        "threshold", help="choose the operating threshold on validation flights"
+    )
+    o.add_argument(
+        "--flights", required=True, nargs="+", help="one or more folders of validation flights"
+    )
+    o.add_argument("--ckpt", required=True, help="the checkpoint to detect with")
+    o.add_argument(
+        "--thresholds",
+        type=float,
+        nargs="+",
+        default=[round(0.2 + 0.05 * i, 2) for i in range(11)],
+        help="candidate thresholds (default 0.2, 0.25, ..., 0.7)",
+    )
+    o.add_argument("--rule", default="balanced", choices=["balanced", "f1"])
+    o.add_argument("--radius", type=float, default=10.0, help="matching radius in pixels")
+    for q in (a, d):
+        q.add_argument(
+            "--threshold",
+            type=float,
+            default=None,
+            help="operating threshold instead of the checkpoint's own",
+        )
+    for q in (s, a, c, d, o):
         q.add_argument("--json", type=Path, default=None, help="also write the results here")
     return p.parse_args(argv)
 
@@ -613,6 +691,8 @@ def main(argv: list[str] | None = None) -> None:
         print(json.dumps(result, indent=2))
     elif args.command == "detection":
         result = run_detection(args)
+    elif args.command == "threshold":
+        result = run_threshold(args)
     elif args.command == "camera":
         print(
             "| flight | rotation per frame (deg, median) "

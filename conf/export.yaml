@@ -11,6 +11,7 @@ ckpt: null            # a checkpoint file, a training run's directory (its best 
 allow_nonfinite: false  # load a checkpoint with NaN / inf weights (a diverged run) anyway
 format: onnx          # onnx | weights (network weights + hyper-parameters, no optimiser state)
 half: false           # format=weights: store the weights as float16 (half the size)
+threshold: null       # format=weights: the operating threshold stored with them (extraction.threshold), e.g. the one bench_tracking.py threshold chose on validation flights; null: the checkpoint's
 out: null             # the file to write; null: the checkpoint's path with .onnx (.fp16.ckpt, .weights.ckpt)
 overwrite: false      # out= an existing file other than an .onnx: refused; true: replace it
 opset: 17             # ONNX opset

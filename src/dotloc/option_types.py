@@ -329,6 +329,7 @@ EXPORT: dict[str, Spec] = {
     "dynamic_hw": boolean(),
     "check": boolean(),
     "half": boolean(),
+    "threshold": optional(_SCORE),
     "format": text(r"onnx|weights", "onnx or weights", "weights"),
 }
 

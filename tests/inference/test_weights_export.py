@@ -57,3 +57,19 @@ def test_bad_format_and_half_for_onnx_are_refused(tiny_checkpoint: Path) -> None
         run_export(_config(ckpt=str(tiny_checkpoint), format="pt"))
     with pytest.raises(ConfigError, match="half=true is for format=weights"):
         run_export(_config(ckpt=str(tiny_checkpoint), half=True))
+
+
+def test_threshold_is_stored_with_the_weights_and_used_by_the_detector(
+    tmp_path: Path, tiny_checkpoint: Path
+) -> None:
+    from dotloc.inference.predict_task import detector_from_config
+
+    out = run_export(_config(ckpt=str(tiny_checkpoint), format="weights", threshold=0.45,
+                             out=str(tmp_path / "m.ckpt")))
+    saved = read_checkpoint(out)["hyper_parameters"]["extraction"]
+    full = read_checkpoint(tiny_checkpoint)["hyper_parameters"].get("extraction") or {}
+    assert saved == {**full, "threshold": 0.45}
+    _detector, info = detector_from_config({"ckpt": str(out), "device": "cpu"})
+    assert info["threshold"] == pytest.approx(0.45)
+    with pytest.raises(ConfigError, match="threshold= is stored with format=weights"):
+        run_export(_config(ckpt=str(tiny_checkpoint), threshold=0.45))

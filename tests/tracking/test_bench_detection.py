@@ -91,8 +91,11 @@ def test_detection_scores_each_flight_set_and_flight(bench, flight_sets, capsys)
 
 def test_detection_command_writes_json(bench, flight_sets, tmp_path, monkeypatch, capsys) -> None:
     frames = gt_frames(flight_sets[1])
+    asked = []
     monkeypatch.setattr(
-        bench, "checkpoint_detector", lambda ckpt: (MissOneAddOne(frames), {"threshold": 0.35})
+        bench,
+        "checkpoint_detector",
+        lambda ckpt, threshold=None: asked.append(threshold) or (MissOneAddOne(frames), {"threshold": 0.35}),
     )
     out = tmp_path / "detection.json"
     bench.main(
@@ -105,6 +108,12 @@ def test_detection_command_writes_json(bench, flight_sets, tmp_path, monkeypatch
     assert (fs["tp"], fs["fp"], fs["fn"]) == expected(frames)
     assert len(fs["reliability"]) == 10 and fs["reliability"][9]["fraction_true"] == 1.0
     assert "operating threshold 0.35" in capsys.readouterr().out
+    assert asked == [None]  # the checkpoint's own threshold
+    bench.main(
+        ["detection", "--flights", str(flight_sets[1]), "--ckpt", "x.ckpt", "--threshold", "0.45",
+         "--n-boot", "20"]
+    )  # fmt: skip
+    assert asked == [None, 0.45]
 
 
 def test_detection_refuses_frames_without_ground_truth(bench, tmp_path) -> None:
@@ -143,3 +152,29 @@ def test_detection_with_a_tiny_checkpoint(bench, flight_sets, tmp_path) -> None:
     people = sum(len(f) for f in gt_frames(flight_sets[1]))
     assert fs["tp"] + fs["fn"] == people and fs["n_frames"] == 3
     assert fs["points_per_frame"] == pytest.approx((fs["tp"] + fs["fp"]) / 3)
+
+
+def test_threshold_sweep_chooses_the_threshold_that_drops_false_points(bench, flight_sets, tmp_path, capsys) -> None:
+    all_frames = [f for root in flight_sets for f in gt_frames(root)]
+    out = tmp_path / "threshold.json"
+    args = bench.parse_args(
+        ["threshold", "--flights", *map(str, flight_sets), "--ckpt", "unused.ckpt",
+         "--thresholds", "0.5", "0.05", "--json", str(out)]
+    )  # fmt: skip
+    result = bench.run_threshold(args, detector=MissOneAddOne(all_frames))
+    # the false points sit at 0.1: at 0.5 precision is 1 and recall unchanged
+    assert result["chosen_threshold"] == 0.5
+    for root in flight_sets:
+        tp, fp, fn = expected(gt_frames(root))
+        low, high = result["flight_sets"][str(root)]
+        assert (low["threshold"], low["tp"], low["fp"], low["fn"]) == (0.05, tp, fp, fn)
+        assert (high["threshold"], high["tp"], high["fp"], high["fn"]) == (0.5, tp, 0, fn)
+    assert "chosen threshold (balanced): 0.5" in capsys.readouterr().out
+
+
+def test_threshold_rejects_a_threshold_outside_0_1(bench, flight_sets) -> None:
+    args = bench.parse_args(
+        ["threshold", "--flights", str(flight_sets[0]), "--ckpt", "x.ckpt", "--thresholds", "1.2"]
+    )
+    with pytest.raises(Exception, match="threshold 1.2"):
+        bench.run_threshold(args, detector=lambda images: [np.zeros((0, 3))])

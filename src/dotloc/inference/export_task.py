@@ -58,6 +58,9 @@ def _export_weights(cfg: DictConfig, half: bool) -> Path:
         raise ConfigError(f"{out} exists; give out=<another file>, or add overwrite=true.")
     check_writable(out.parent, "out")
     small = weights_only(read_checkpoint(ckpt), half=half)
+    if cfg.get("threshold") is not None:  # the operating threshold chosen for this model
+        hparams = small["hyper_parameters"]
+        hparams["extraction"] = {**(hparams.get("extraction") or {}), "threshold": float(cfg.threshold)}
     load_model(ckpt)  # the weights build the configured network and are finite
     with naming_disk_full(out):
         atomic_torch_save(small, out)
@@ -81,6 +84,11 @@ def run_export(cfg: DictConfig) -> Path:
         return _export_weights(cfg, half)
     if half:
         raise ConfigError("half=true is for format=weights; the ONNX graph is exported in float32.")
+    if cfg.get("threshold") is not None:
+        raise ConfigError(
+            "threshold= is stored with format=weights; an ONNX graph outputs the network's maps "
+            "(give the threshold to the program that extracts points from them)."
+        )
     sizes = {key: _size(cfg, key) for key in ("height", "width")}
     flags = {key: _flag(cfg, key) for key in ("all_heads", "dynamic_hw", "check")}
     ckpt = checkpoint_option(cfg)
