@@ -439,6 +439,19 @@ def flight_frames(seq, detections: list[np.ndarray]) -> list:
     ]
 
 
+def detected_flight_set(root, ckpt: str, detector: Callable) -> tuple[list, list]:
+    """The flights of ``root`` that have ground truth, and their evaluation frames with
+    ``detector``'s points."""
+    from dotloc.tracking.run import open_sequences
+
+    sequences = [s for s in open_sequences(root) if s.gt is not None]
+    if not sequences:
+        raise SystemExit(f"--flights {root}: no sequence with gt/gt.txt there.")
+    detections = network_detections(ckpt, sequences, detector)
+    frames = [f for seq in sequences for f in flight_frames(seq, detections[seq.name])]
+    return sequences, frames
+
+
 DETECTION_HEADER = (
     "| flight set / flight | frames | people / frame | points / frame | recall [95 %] "
     "| precision [95 %] | F1 | AUROC (TP vs FP) | ECE |\n"
@@ -470,7 +483,6 @@ def run_detection(args: argparse.Namespace, detector: Callable | None = None) ->
     reliability table). ``detector`` replaces the checkpoint's (tests)."""
     from dotloc.evaluation.bootstrap import Resampling
     from dotloc.evaluation.calibration import score_detections
-    from dotloc.tracking.run import open_sequences
 
     info: dict = {"kind": "custom"}
     if detector is None:
@@ -478,11 +490,7 @@ def run_detection(args: argparse.Namespace, detector: Callable | None = None) ->
     resampling = Resampling(n_boot=args.n_boot, seed=args.seed)
     sets, rows = [], []
     for root in args.flights:
-        sequences = [s for s in open_sequences(root) if s.gt is not None]
-        if not sequences:
-            raise SystemExit(f"--flights {root}: no sequence with gt/gt.txt there.")
-        detections = network_detections(args.ckpt, sequences, detector)
-        frames = [f for seq in sequences for f in flight_frames(seq, detections[seq.name])]
+        sequences, frames = detected_flight_set(root, args.ckpt, detector)
         scores = score_detections(frames, args.radius, args.bins, resampling)
         pooled = scores.as_dict()
         per_flight = pooled.pop("per_sequence")
@@ -519,7 +527,6 @@ def run_threshold(args: argparse.Namespace, detector: Callable | None = None) ->
     (:mod:`dotloc.evaluation.operating_point`). ``detector`` replaces the checkpoint's (tests);
     it must extract at the lowest threshold or below."""
     from dotloc.evaluation.operating_point import check_thresholds, choose_threshold, threshold_sweep
-    from dotloc.tracking.run import open_sequences
 
     levels = check_thresholds(args.thresholds)
     info: dict = {"kind": "custom"}
@@ -527,11 +534,7 @@ def run_threshold(args: argparse.Namespace, detector: Callable | None = None) ->
         detector, info = checkpoint_detector(args.ckpt, levels[0])
     sweeps = {}
     for root in args.flights:
-        sequences = [s for s in open_sequences(root) if s.gt is not None]
-        if not sequences:
-            raise SystemExit(f"--flights {root}: no sequence with gt/gt.txt there.")
-        detections = network_detections(args.ckpt, sequences, detector)
-        frames = [f for seq in sequences for f in flight_frames(seq, detections[seq.name])]
+        _sequences, frames = detected_flight_set(root, args.ckpt, detector)
         sweeps[str(root)] = threshold_sweep(frames, levels, args.radius)
     chosen = choose_threshold(sweeps, args.rule)
     names = list(sweeps)

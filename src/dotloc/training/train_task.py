@@ -22,6 +22,7 @@ from lightning.pytorch.plugins import TorchCheckpointIO
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 from dotloc.checkpoint import atomic_torch_save
+from dotloc.checkpoint_path import checkpoint_option
 from dotloc.diskspace import naming_disk_full
 from dotloc.errors import ConfigError, DataError, RunDirError
 from dotloc.evaluation.metrics_file import METRICS_FILE
@@ -312,7 +313,7 @@ def _fit_and_test(cfg: DictConfig, run_dir: Path, ckpt_path: Path | None, first:
         extra_tests = held_out_test(cfg, test_dm)
     module = build_module(cfg, datamodule)
     if cfg.get("init_weights") and ckpt_path is None:  # a resumed run has its own weights
-        load_initial_weights(module, cfg.init_weights)
+        load_initial_weights(module, checkpoint_option(cfg, "init_weights"))
     summary = run_summary(cfg)
     loggers = build_loggers(cfg, summary)
     callbacks = build_callbacks(cfg, summary, has_logger=bool(loggers))
