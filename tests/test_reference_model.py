@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 from pathlib import Path
 
 import cv2
@@ -36,6 +37,12 @@ def test_the_file_is_float16_weights_under_30_mb() -> None:
     floats = [v for v in ckpt["state_dict"].values() if v.is_floating_point()]
     assert floats and all(v.dtype == torch.float16 for v in floats)
     assert ckpt["hyper_parameters"]["model"]["encoder"] == "resnet18"
+
+
+def test_its_operating_threshold_is_the_one_chosen_on_the_validation_flights() -> None:
+    record = json.loads((ROOT / "results/synthetic_reference/evals/threshold_validation_continued.json").read_text())
+    assert record["flight_sets"].keys() == {"data/flights_a", "data/flights_a_hd"}  # seed-1 flights
+    assert read_checkpoint(REFERENCE)["hyper_parameters"]["extraction"]["threshold"] == record["chosen_threshold"]
 
 
 def test_it_finds_the_people_of_frames_it_never_saw(frames) -> None:

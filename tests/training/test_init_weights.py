@@ -91,18 +91,20 @@ def test_training_refuses_a_bad_init_weights_before_writing_a_record(tiny_data, 
     assert not (run_dir / "config.yaml").exists() and not (run_dir / "run.json").exists()
 
 
-def test_the_sparse_fine_tune_starts_from_the_committed_reference(tmp_path) -> None:
+@pytest.mark.parametrize("experiment", ["synthetic_reference_continued", "synthetic_reference_sparse"])
+def test_the_second_stage_recipes_fit_the_committed_reference(experiment, tmp_path) -> None:
     cfg = resolve_train_config(compose_train(
-        ["experiment=synthetic_reference_sparse", f"paths.root_dir={ROOT}", "encoder.weights=null"],
-        tmp_path,
+        [f"experiment={experiment}", f"paths.root_dir={ROOT}", "encoder.weights=null"], tmp_path
     ))
-    path = Path(cfg.init_weights)
-    assert path == ROOT / "results/synthetic_reference/synthetic_reference.fp16.ckpt"
+    assert cfg.init_weights == "latest" and cfg.seed == 7 and cfg.trainer.max_epochs == 40
+    assert cfg.optimizer.lr == pytest.approx(1.5e-4)
+    sparse = experiment.endswith("sparse")
+    assert cfg.data.stream.empty_fraction == (0.3 if sparse else 0.1)
     module = DotModule(
         model=model_arguments(cfg), loss=dict(cfg.loss), optimizer={"lr": 1e-3},
         scheduler={"name": "none"}, extraction=dict(cfg.extraction), evaluation={"mode": "toolkit"},
         normalization={"mean": [0.4] * 3, "std": [0.2] * 3},
         image_size=list(cfg.data.image_size), mask_size=list(cfg.data.mask_size),
     )
-    load_initial_weights(module, path)  # the recipe's network is the reference's
-    assert cfg.data.stream.empty_fraction > 0.1 and cfg.trainer.max_epochs == 40
+    # the recipe's network is the committed reference's (its weights start another stage)
+    load_initial_weights(module, ROOT / "results/synthetic_reference/synthetic_reference.fp16.ckpt")
