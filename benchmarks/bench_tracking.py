@@ -588,6 +588,17 @@ def tracker_changes(pairs: list[str]) -> dict[str, float]:
     return out
 
 
+def score(text: str) -> float:
+    """A confidence threshold in [0, 1) from the command line (argparse names a bad one)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not 0.0 <= value < 1.0:
+        raise argparse.ArgumentTypeError(f"threshold {text} is outside [0, 1); e.g. 0.3")
+    return value
+
+
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     """Command-line options."""
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -667,7 +678,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     o.add_argument("--ckpt", required=True, help="the checkpoint to detect with")
     o.add_argument(
         "--thresholds",
-        type=float,
+        type=score,
         nargs="+",
         default=[round(0.2 + 0.05 * i, 2) for i in range(11)],
         help="candidate thresholds (default 0.2, 0.25, ..., 0.7)",
@@ -677,7 +688,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     for q in (a, d):
         q.add_argument(
             "--threshold",
-            type=float,
+            type=score,
             default=None,
             help="operating threshold instead of the checkpoint's own",
         )

@@ -172,9 +172,9 @@ def test_threshold_sweep_chooses_the_threshold_that_drops_false_points(bench, fl
     assert "chosen threshold (balanced): 0.5" in capsys.readouterr().out
 
 
-def test_threshold_rejects_a_threshold_outside_0_1(bench, flight_sets) -> None:
-    args = bench.parse_args(
-        ["threshold", "--flights", str(flight_sets[0]), "--ckpt", "x.ckpt", "--thresholds", "1.2"]
-    )
-    with pytest.raises(Exception, match="threshold 1.2"):
-        bench.run_threshold(args, detector=lambda images: [np.zeros((0, 3))])
+def test_thresholds_outside_0_1_are_refused_by_name(bench, flight_sets, capsys) -> None:
+    for command in (["threshold", "--thresholds", "0.3", "1.2"], ["detection", "--threshold", "-0.1"]):
+        with pytest.raises(SystemExit) as ended:
+            bench.parse_args([*command[:1], "--flights", str(flight_sets[0]), "--ckpt", "x.ckpt", *command[1:]])
+        assert ended.value.code == 2
+        assert "outside [0, 1)" in capsys.readouterr().err
