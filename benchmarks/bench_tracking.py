@@ -589,13 +589,14 @@ def tracker_changes(pairs: list[str]) -> dict[str, float]:
 
 
 def score(text: str) -> float:
-    """A confidence threshold in [0, 1) from the command line (argparse names a bad one)."""
+    """A peak threshold in (0, 1), as the detector takes it, from the command line (argparse
+    names a bad one)."""
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not 0.0 <= value < 1.0:
-        raise argparse.ArgumentTypeError(f"threshold {text} is outside [0, 1); e.g. 0.3")
+    if not 0.0 < value < 1.0:
+        raise argparse.ArgumentTypeError(f"threshold {text} is outside (0, 1); e.g. 0.3")
     return value
 
 

@@ -32,9 +32,9 @@ pd: true
 # A run directory (logs/train/runs/<date>_<time>) to resume from its checkpoints/last.ckpt
 # with the run's own saved config.
 resume: null
-# Fine-tuning: a dotloc checkpoint whose network weights start this training (a file, a src/export.py
-# weights file, a training run's directory for its best checkpoint, or latest). The architecture
-# must match; optimiser and schedule start afresh (resume= continues a run instead).
+# Fine-tuning: a dotloc checkpoint whose network weights start this training (a file, a
+# src/export.py weights file, a training run's directory for its best checkpoint, or latest). The
+# architecture must match; optimiser and schedule start afresh (resume= continues a run instead).
 init_weights: null
 # In a sweep with a fixed hydra.sweep.dir: a job whose directory already holds a finished run of
 # the same configuration is skipped (its test metrics are returned), so running a sweep again

@@ -173,8 +173,12 @@ def test_threshold_sweep_chooses_the_threshold_that_drops_false_points(bench, fl
 
 
 def test_thresholds_outside_0_1_are_refused_by_name(bench, flight_sets, capsys) -> None:
-    for command in (["threshold", "--thresholds", "0.3", "1.2"], ["detection", "--threshold", "-0.1"]):
+    for command in (
+        ["threshold", "--thresholds", "0.3", "1.2"],
+        ["threshold", "--thresholds", "0", "0.3"],  # the detector takes no threshold of 0
+        ["detection", "--threshold", "-0.1"],
+    ):
         with pytest.raises(SystemExit) as ended:
             bench.parse_args([*command[:1], "--flights", str(flight_sets[0]), "--ckpt", "x.ckpt", *command[1:]])
         assert ended.value.code == 2
-        assert "outside [0, 1)" in capsys.readouterr().err
+        assert "outside (0, 1)" in capsys.readouterr().err
