@@ -15,3 +15,5 @@ stream:
   flight_length: 20        # seconds (frames at 1 fps) such a flight lasts
   empty_fraction: 0.1      # sequences with no or almost no people
   distractor_density: 1.5  # person-sized things that are not people, x the fixed set's
+  hard_negatives: 0.0      # extra headless person-sized things in every family (bins, shapes, chairs,
+                           # dogs, head-sized blobs), x their rates per 100 m^2; 0: none

@@ -11,7 +11,10 @@ the held-out families never appear). A fraction ``flight_fraction`` are segments
 flights: ``frames`` frames picked from a ``flight_length``-second flight at one frame per
 second, so the camera has drifted, turned and yawed between them, as in the synthetic flights
 and UP-COUNT-TRACK. ``empty_fraction`` of the sequences hold no or almost no people and
-``distractor_density`` scales the person-sized things that are not people (hard negatives).
+``distractor_density`` scales the person-sized things that are not people of the sequence's
+distractor family; ``hard_negatives`` adds, in every family, the headless person-sized things a
+trained detector mistakes most for people (bins, coloured shapes, chairs, dogs, head-sized blobs:
+:data:`dotloc.data.synthetic.distractors.HARD_NEGATIVES`, per 100 m^2 x this value; 0: none).
 
 Randomness. Sequence ``slot`` of epoch ``e`` is sequence number
 ``FIRST_INDEX + e * sequences + slot`` of a generator seeded from ``(data.synthetic.seed, the
@@ -68,6 +71,7 @@ class StreamOptions:
     flight_length: int = 20
     empty_fraction: float = 0.1
     distractor_density: float = 1.5
+    hard_negatives: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("sequences", "frames", "group", "flight_length"):
@@ -83,13 +87,17 @@ class StreamOptions:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not 0.0 <= float(value) <= 1.0:
                 raise ConfigError(f"data.stream.{name}: a fraction in 0..1, got {value!r}")
-        if not isinstance(self.distractor_density, (int, float)) or not (
-            0.0 <= float(self.distractor_density) <= 10.0
+        for name, meaning in (
+            ("distractor_density", "1 = the fixed set's"),
+            ("hard_negatives", "0 = none"),
         ):
-            raise ConfigError(
-                "data.stream.distractor_density: in 0..10 (1 = the fixed set's), got "
-                f"{self.distractor_density!r}"
-            )
+            value = getattr(self, name)
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not (0.0 <= float(value) <= 10.0)
+            ):
+                raise ConfigError(f"data.stream.{name}: in 0..10 ({meaning}), got {value!r}")
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any] | StreamOptions | None) -> StreamOptions:
@@ -219,14 +227,20 @@ class SyntheticStream(Dataset):
                 self._frames.popitem(last=False)
         else:
             self._frames.move_to_end(key)
-        return {**cached, "image": cached["image"].copy(), "points": cached["points"].copy(),
-                "index": index}
+        return {
+            **cached,
+            "image": cached["image"].copy(),
+            "points": cached["points"].copy(),
+            "index": index,
+        }
 
     def _renderer(self, sequence: StreamSequence) -> SequenceRenderer:
         index = sequence.plan.index
         renderer = self._renderers.get(index)
         if renderer is None:
-            renderer = SequenceRenderer(self.config, sequence.plan)
+            renderer = SequenceRenderer(
+                self.config, sequence.plan, hard_negatives=float(self.options.hard_negatives)
+            )
             self._renderers[index] = renderer
             while len(self._renderers) > 2 * self.options.group:
                 self._renderers.popitem(last=False)

@@ -13,6 +13,12 @@ solid ones). Families:
   dogs, head-like blobs, parked cars, bins;
 - ``market`` (held out by default): crates, stall tables, traffic cones, parasols, balls,
   coloured shapes.
+
+On top of a family, :data:`HARD_NEGATIVES` (used by the training stream,
+``data.stream.hard_negatives``) scatters the person-sized things without a head that a trained
+detector mistakes most often for people: square and round bins, coloured shapes, chairs, dogs,
+head-sized blobs, bollards and manhole covers. It holds none of the held-out ``market`` family's
+own objects (crates, tables, cones, parasols), so the held-out test split stays unseen.
 """
 
 from __future__ import annotations
@@ -320,12 +326,30 @@ DISTRACTOR_SETS: dict[str, dict[str, float]] = {
 }
 
 
+#: the hard negatives: kind -> how many per 100 m^2 at ``data.stream.hard_negatives`` 1
+HARD_NEGATIVES: dict[str, float] = {
+    "bin": 1.0,
+    "shape": 2.0,
+    "chair": 0.5,
+    "dog": 0.3,
+    "head_blob": 1.0,
+    "bollard": 0.5,
+    "manhole": 0.3,
+}
+
+
 def scatter_distractors(b: WorldBuilder, family: str, density: float = 1.0) -> dict[str, int]:
     """Place the distractors of ``family`` over the world; returns how many of each kind."""
+    return scatter(b, DISTRACTOR_SETS[family], density)
+
+
+def scatter(b: WorldBuilder, rates: dict[str, float], density: float = 1.0) -> dict[str, int]:
+    """Place ``rates`` (kind -> how many per 100 m^2) x ``density`` things on free ground;
+    returns how many of each kind were placed."""
     rng = b.rng
     placed = {}
     area = b.area_m2()
-    for kind, rate in DISTRACTOR_SETS[family].items():
+    for kind, rate in rates.items():
         n = int(rng.poisson(rate * density * area / 100.0))
         count = 0
         for _ in range(n):

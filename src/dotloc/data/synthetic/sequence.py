@@ -197,9 +197,14 @@ def plan_sequences(config: SyntheticConfig) -> list[SequencePlan]:
 
 
 class SequenceRenderer:
-    """Builds a sequence's world, crowd, camera path and look once; renders any of its frames."""
+    """Builds a sequence's world, crowd, camera path and look once; renders any of its frames.
 
-    def __init__(self, config: SyntheticConfig, plan: SequencePlan):
+    ``hard_negatives`` > 0 scatters the extra person-sized non-people of
+    :data:`~dotloc.data.synthetic.distractors.HARD_NEGATIVES` at that density (the training
+    stream's ``data.stream.hard_negatives``; 0 renders exactly what the fixed sets hold).
+    """
+
+    def __init__(self, config: SyntheticConfig, plan: SequencePlan, hard_negatives: float = 0.0):
         self.config, self.plan = config, plan
         self.view = config.size
         rng = np.random.default_rng([config.seed, plan.index, 1])
@@ -218,6 +223,7 @@ class SequenceRenderer:
             lighting=plan.family("lighting"),
             distractors=plan.family("distractors"),
             distractor_density=config.distractor_density,
+            hard_negatives=hard_negatives,
         )
         focus = np.array([[p.x, p.y] for p in self.poses])
         start = rng.bit_generator.state

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from dotloc.data.synthetic.canvas import World, WorldBuilder
-from dotloc.data.synthetic.distractors import scatter_distractors
+from dotloc.data.synthetic.distractors import HARD_NEGATIVES, scatter, scatter_distractors
 from dotloc.data.synthetic.layouts import KINDS, LAYOUTS
 from dotloc.data.synthetic.lighting import LIGHTING, Lighting
 
@@ -34,12 +34,15 @@ def build_world(
     lighting: str = "midday",
     distractors: str | None = None,
     distractor_density: float = 1.0,
+    hard_negatives: float = 0.0,
 ) -> World:
     """Build a world canvas of ``size`` (width, height) at ``px_per_m``; ``kind`` is drawn if None.
 
     ``ground``, ``lighting`` and ``distractors`` name the style families (None: no extra
     distractors). ``flat=True`` keeps only the ground, its markings and spots (no objects,
-    shadows, occluders or distractors).
+    shadows, occluders or distractors). ``hard_negatives`` > 0 adds
+    :data:`~dotloc.data.synthetic.distractors.HARD_NEGATIVES` at that density (0: none, and the
+    world is drawn exactly as without the option).
     """
     if kind is None:
         kind = str(rng.choice(KINDS, p=[0.3, 0.3, 0.25, 0.15]))
@@ -47,4 +50,7 @@ def build_world(
     LAYOUTS[kind](builder)
     if distractors is not None and not flat and distractor_density > 0:
         builder.placed = scatter_distractors(builder, distractors, distractor_density)
+    if hard_negatives > 0 and not flat:
+        for thing, n in scatter(builder, HARD_NEGATIVES, hard_negatives).items():
+            builder.placed[thing] = builder.placed.get(thing, 0) + n
     return builder.finish()
