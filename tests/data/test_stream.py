@@ -93,6 +93,20 @@ def test_options_are_checked_with_the_option_named():
         StreamOptions(group=0)
     with pytest.raises(ConfigError, match="data.stream.empty_fraction"):
         StreamOptions(empty_fraction=1.5)
+    with pytest.raises(ConfigError, match=r"data.stream.hard_negatives: in 0..10 \(0 = none\), got -1"):
+        StreamOptions(hard_negatives=-1)
+    with pytest.raises(ConfigError, match="data.stream.hard_negatives"):
+        StreamOptions(hard_negatives=True)
+
+
+def test_hard_negatives_change_the_frames_not_the_people():
+    options = StreamOptions(sequences=2, frames=1, group=2, flight_fraction=0.0)
+    hard = StreamOptions(sequences=2, frames=1, group=2, flight_fraction=0.0, hard_negatives=3.0)
+    plain, extra = stream(options=options), stream(options=hard)
+    assert not np.array_equal(plain[0]["image"], extra[0]["image"])
+    # the same sequence (altitude, crowd size, families): only the ground's things differ
+    assert plain.sequence(0).plan == extra.sequence(0).plan
+    assert extra[0]["points"].shape[1] == 2 and len(extra[0]["points"]) > 0
 
 
 def test_sampler_gives_each_worker_its_own_groups_one_frame_of_each_sequence_a_batch():

@@ -73,3 +73,22 @@ def test_old_world_names_still_import():
     assert set(world.LIGHTING) == {"midday", "low_sun", "overcast", "hazy"}
     built = world.build_world(np.random.default_rng(0), (160, 90), 8.0, "park")
     assert isinstance(built, World)
+
+
+def test_hard_negatives_add_headless_things_and_zero_draws_the_same_world():
+    from dotloc.data.synthetic import world
+    from dotloc.data.synthetic.distractors import HARD_NEGATIVES
+
+    def build(hard: float) -> World:
+        return world.build_world(
+            np.random.default_rng(4), (400, 240), 10.0, "plaza", distractors="street",
+            hard_negatives=hard,
+        )
+
+    plain, zero, hard = build(0.0), build(0.0), build(3.0)
+    assert np.array_equal(plain.image, zero.image) and plain.distractors == zero.distractors
+    assert not np.array_equal(plain.image, hard.image)
+    # 400 x 240 px at 10 px/m is 9.6 m^2 x 100 = 96 m^2: about 3 x 5.6 x 0.96 = 16 extra things
+    extra = sum(hard.distractors.values()) - sum(plain.distractors.values())
+    assert extra > 0 and set(hard.distractors) >= set(HARD_NEGATIVES) - {"manhole"}
+    assert not {"crate", "table", "cone", "parasol"} & set(HARD_NEGATIVES)  # held-out family's own
