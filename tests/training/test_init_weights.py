@@ -108,3 +108,15 @@ def test_the_second_stage_recipes_fit_the_committed_reference(experiment, tmp_pa
     )
     # the recipe's network is the committed reference's (its weights start another stage)
     load_initial_weights(module, ROOT / "results/synthetic_reference/synthetic_reference.fp16.ckpt")
+
+
+def test_the_hard_negative_stage_starts_from_the_committed_reference(tmp_path) -> None:
+    cfg = resolve_train_config(compose_train(
+        ["experiment=synthetic_reference_hard", f"paths.root_dir={ROOT}", "encoder.weights=null"],
+        tmp_path,
+    ))
+    committed = ROOT / "results/synthetic_reference/synthetic_reference.fp16.ckpt"
+    assert Path(cfg.init_weights) == committed and committed.is_file()
+    assert cfg.data.stream.hard_negatives == 3.0 and cfg.data.stream.distractor_density == 1.5
+    assert cfg.seed == 11 and cfg.trainer.max_epochs == 36
+    assert cfg.optimizer.lr == pytest.approx(1.5e-4)
