@@ -201,13 +201,18 @@ def run_speed(args: argparse.Namespace) -> dict:
     return result
 
 
-def checkpoint_detector(ckpt: str, threshold: float | None = None) -> tuple[Callable, dict]:
+def checkpoint_detector(
+    ckpt: str, threshold: float | None = None, isolated_threshold: float | str | None = None
+) -> tuple[Callable, dict]:
     """The detector of checkpoint ``ckpt`` with its own extraction settings (its operating
-    threshold, unless ``threshold`` is given) and what it is (``info``: kind, path, device,
-    threshold, ...)."""
+    threshold and neighbour support, unless ``threshold`` / ``isolated_threshold`` are given;
+    ``"none"`` turns support off) and what it is (``info``: kind, path, device, threshold, ...)."""
     from dotloc.inference.predict_task import detector_from_config
 
-    return detector_from_config({"ckpt": ckpt, "device": "auto", "threshold": threshold})
+    return detector_from_config({
+        "ckpt": ckpt, "device": "auto", "threshold": threshold,
+        "isolated_threshold": isolated_threshold,
+    })
 
 
 def network_detections(
@@ -524,39 +529,70 @@ def run_detection(args: argparse.Namespace, detector: Callable | None = None) ->
 def run_threshold(args: argparse.Namespace, detector: Callable | None = None) -> dict:
     """Detection recall and precision at ``--radius`` px at each of ``--thresholds`` on every
     ``--flights`` set (validation flights), and the threshold ``--rule`` chooses for all of them
-    (:mod:`dotloc.evaluation.operating_point`). ``detector`` replaces the checkpoint's (tests);
-    it must extract at the lowest threshold or below."""
-    from dotloc.evaluation.operating_point import check_thresholds, choose_threshold, threshold_sweep
+    (:mod:`dotloc.evaluation.operating_point`); with ``--isolated-thresholds``, also each pair
+    of isolated threshold and ``--support-radii`` radius (neighbour support), the operating
+    point being the best of all. ``detector`` replaces the checkpoint's (tests); it must extract
+    at the lowest threshold or below, without support."""
+    from dotloc.evaluation.operating_point import (
+        check_thresholds,
+        choose_operating_point,
+        choose_threshold,
+        operating_value,
+        support_sweep,
+        threshold_sweep,
+    )
 
     levels = check_thresholds(args.thresholds)
     info: dict = {"kind": "custom"}
     if detector is None:
-        detector, info = checkpoint_detector(args.ckpt, levels[0])
-    sweeps = {}
-    for root in args.flights:
-        _sequences, frames = detected_flight_set(root, args.ckpt, detector)
-        sweeps[str(root)] = threshold_sweep(frames, levels, args.radius)
-    chosen = choose_threshold(sweeps, args.rule)
-    names = list(sweeps)
+        # every point at the lowest threshold: a support the checkpoint stores is swept, not applied
+        detector, info = checkpoint_detector(args.ckpt, levels[0], isolated_threshold="none")
+    frame_sets = {str(root): detected_flight_set(root, args.ckpt, detector)[1] for root in args.flights}
+    candidates: dict = {None: {n: threshold_sweep(f, levels, args.radius) for n, f in frame_sets.items()}}
+    for iso in args.isolated_thresholds or []:
+        for r in args.support_radii:
+            candidates[(iso, r)] = {
+                n: support_sweep(f, levels, iso, r, args.radius) for n, f in frame_sets.items()
+            }
+    key, chosen = choose_operating_point(candidates, args.rule)
+    names = list(frame_sets)
     print(f"\nDetections at {args.radius:g} px; recall / precision / points per frame per set:\n")
-    print("| threshold | " + " | ".join(names) + " |")
-    print("|---:|" + "---:|" * len(names))
-    for i, t in enumerate(levels):
-        cells = [
-            f"{sweeps[n][i].recall:.3f} / {sweeps[n][i].precision:.3f} / {sweeps[n][i].points_per_frame:.1f}"
-            for n in names
-        ]
-        mark = " **chosen**" if t == chosen else ""
-        print(f"| {t:g}{mark} | " + " | ".join(cells) + " |", flush=True)
-    print(f"\nchosen threshold ({args.rule}): {chosen:g}")
+    print("| threshold | isolated threshold, radius | " + " | ".join(names) + " |")
+    print("|---:|---|" + "---:|" * len(names))
+    rows = []
+    for cand, sweeps in candidates.items():
+        support = "none" if cand is None else f"{cand[0]:g}, {cand[1]:g} px"
+        for i, row in enumerate(next(iter(sweeps.values()))):
+            t = row.threshold
+            cells = [
+                f"{sweeps[n][i].recall:.3f} / {sweeps[n][i].precision:.3f} / {sweeps[n][i].points_per_frame:.1f}"
+                for n in names
+            ]
+            mark = " **chosen**" if (cand, t) == (key, chosen) else ""
+            print(f"| {t:g}{mark} | {support} | " + " | ".join(cells) + " |", flush=True)
+        own = choose_threshold(sweeps, args.rule)
+        rows.append({
+            "isolated_threshold": None if cand is None else cand[0],
+            "support_radius": None if cand is None else cand[1],
+            "chosen_threshold": own,
+            "value": operating_value(sweeps, own, args.rule)[0],
+            "flight_sets": {n: [r.as_dict() for r in sweep] for n, sweep in sweeps.items()},
+        })
+    iso, radius = (None, None) if key is None else key
+    print(f"\nchosen ({args.rule}): threshold {chosen:g}" + (
+        "" if key is None else f", isolated threshold {iso:g}, support radius {radius:g} px"
+    ))
     return {
         "radius": args.radius,
         "ckpt": args.ckpt,
         "rule": args.rule,
         "chosen_threshold": chosen,
+        "chosen_isolated_threshold": iso,
+        "chosen_support_radius": radius,
         "detector": info,
         "cpu": cpu_name(),
-        "flight_sets": {n: [r.as_dict() for r in sweep] for n, sweep in sweeps.items()},
+        "flight_sets": rows[0]["flight_sets"],
+        "support": rows[1:],
     }
 
 
@@ -683,6 +719,20 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         nargs="+",
         default=[round(0.2 + 0.05 * i, 2) for i in range(11)],
         help="candidate thresholds (default 0.2, 0.25, ..., 0.7)",
+    )
+    o.add_argument(
+        "--isolated-thresholds",
+        type=score,
+        nargs="*",
+        default=[],
+        help="also try neighbour support at these isolated thresholds (e.g. 0.4 0.45 0.5)",
+    )
+    o.add_argument(
+        "--support-radii",
+        type=float,
+        nargs="+",
+        default=[20.0],
+        help="support radii in pixels tried with each isolated threshold (default 20)",
     )
     o.add_argument("--rule", default="balanced", choices=["balanced", "f1"])
     o.add_argument("--radius", type=float, default=10.0, help="matching radius in pixels")

@@ -12,6 +12,9 @@ allow_nonfinite: false  # load a checkpoint with NaN / inf weights (a diverged r
 format: onnx          # onnx | weights (network weights + hyper-parameters, no optimiser state)
 half: false           # format=weights: store the weights as float16 (half the size)
 threshold: null       # format=weights: the operating threshold stored with them (extraction.threshold), e.g. the one bench_tracking.py threshold chose on validation flights; null: the checkpoint's
+isolated_threshold: null  # format=weights: neighbour support stored with them (a point below it is kept only
+                        # within support_radius px of one at or above it); none: remove a stored one
+support_radius: null  # format=weights: pixels of that neighbourhood (else 20)
 out: null             # the file to write; null: the checkpoint's path with .onnx (.fp16.ckpt, .weights.ckpt)
 overwrite: false      # out= an existing file other than an .onnx: refused; true: replace it
 opset: 17             # ONNX opset

@@ -40,6 +40,8 @@ threshold: null
 kernel: null
 offset: null
 refine: null
+isolated_threshold: null
+support_radius: null
 input_size: null
 batch_size: 4
 device: auto

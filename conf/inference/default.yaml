@@ -20,6 +20,8 @@ threshold: null         # peak score in (0, 1); else 0.2
 kernel: null            # peak max-pool window; else 3
 offset: null            # 0 | center; else 0
 refine: null            # none | quadratic | softargmax; else none
+isolated_threshold: null  # neighbour support: a point below it is kept only near one at or above it; else off (none: off)
+support_radius: null    # pixels of that neighbourhood; else 20
 
 input_size: null        # [width, height] every model input is resized to (the authors' resize); null: as is
 batch_size: 4           # images per batch, and model inputs (frames or tiles) run together

@@ -92,6 +92,8 @@ def test_extraction_options_follow_the_checkpoint():
         "kernel": 5,
         "offset": "center",
         "refine": "quadratic",
+        "isolated_threshold": None,
+        "support_radius": 20.0,
     }
     assert extraction_options(trained, threshold=0.5, refine="none")["threshold"] == 0.5
     assert extraction_options(trained, refine="none")["refine"] is None
@@ -101,7 +103,16 @@ def test_extraction_options_follow_the_checkpoint():
         "kernel": 3,
         "offset": 0.0,
         "refine": None,
+        "isolated_threshold": None,
+        "support_radius": 20.0,
     }
+    supported = {"extraction": {"threshold": 0.2, "isolated_threshold": 0.45, "support_radius": 16}}
+    got = extraction_options(supported)
+    assert (got["isolated_threshold"], got["support_radius"]) == (0.45, 16.0)
+    assert extraction_options(supported, isolated_threshold="none")["isolated_threshold"] is None
+    # a threshold raised above the saved isolated threshold is refused, naming both
+    with pytest.raises(ConfigError, match=r"isolated_threshold=0.45: .* the threshold \(0.5\)"):
+        extraction_options(supported, threshold=0.5)
 
 
 def test_sliding_window_on_a_checkpoint(tiny_data, tiny_ckpt, tmp_path):

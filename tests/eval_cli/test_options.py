@@ -36,6 +36,8 @@ def test_inference_options_from_the_eval_config(tmp_path):
         "kernel": 3,
         "offset": 0.0,
         "refine": None,
+        "isolated_threshold": None,
+        "support_radius": 20.0,
     }
     assert options.run_info()["tiles"] == [3, 2] and options.run_info()["input_size"] == [96, 64]
     assert InferenceOptions(tiles=[3, 2]).run_info()["tiles"] is None  # full frames: no tiles

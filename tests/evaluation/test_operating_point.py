@@ -80,3 +80,30 @@ def test_bad_input_is_named() -> None:
         choose_threshold({"a": [score(0.2, 1, 1)]}, "best")
     with pytest.raises(ConfigError, match="same thresholds"):
         choose_threshold({"a": [score(0.2, 1, 1)], "b": [score(0.3, 1, 1)]})
+
+
+def test_support_sweep_and_the_operating_point_by_hand() -> None:
+    from dotloc.evaluation.operating_point import choose_operating_point, support_sweep
+
+    # a crowd: a confident person (0.8) and two weak ones (0.3, 0.25) within 15 px of it;
+    # an isolated thing at 0.35 far from everybody; one isolated weak person at 0.3
+    frames = [
+        frame(
+            [[10, 10], [22, 10], [10, 24], [200, 200]],
+            [[10, 10, 0.8], [22, 11, 0.3], [10, 23, 0.25], [100, 100, 0.35], [200, 201, 0.3]],
+        )
+    ]
+    plain = threshold_sweep(frames, [0.2, 0.3], radius=5)
+    assert [(r.tp, r.fp, r.fn) for r in plain] == [(4, 1, 0), (3, 1, 1)]
+    supported = support_sweep(frames, [0.2, 0.3, 0.6], 0.5, 15.0, radius=5)
+    # 0.6 is not below the isolated threshold: not swept; the isolated thing and the isolated
+    # weak person go, the crowd's weak people stay
+    assert [r.threshold for r in supported] == [0.2, 0.3]
+    assert [(r.tp, r.fp, r.fn) for r in supported] == [(3, 0, 1), (2, 0, 2)]
+    key, t = choose_operating_point({None: {"a": plain}, (0.5, 15.0): {"a": supported}})
+    # min(R, P): plain 0.2 -> min(1, 0.8) = 0.8; support 0.2 -> min(0.75, 1) = 0.75
+    assert (key, t) == (None, 0.2)
+    key, t = choose_operating_point({None: {"a": plain[1:]}, (0.5, 15.0): {"a": supported}})
+    assert (key, t) == ((0.5, 15.0), 0.2)  # plain 0.3 -> min(0.75, 0.75) ties; mean F1 decides
+    with pytest.raises(ConfigError, match="isolated threshold 0.2: give thresholds below it"):
+        support_sweep(frames, [0.3], 0.2, 15.0)

@@ -73,3 +73,36 @@ def test_threshold_is_stored_with_the_weights_and_used_by_the_detector(
     assert info["threshold"] == pytest.approx(0.45)
     with pytest.raises(ConfigError, match="threshold= is stored with format=weights"):
         run_export(_config(ckpt=str(tiny_checkpoint), threshold=0.45))
+
+
+def test_neighbour_support_is_stored_with_the_weights_and_applied_by_the_detector(
+    tmp_path: Path, tiny_checkpoint: Path
+) -> None:
+    import numpy as np
+
+    from dotloc.inference.predict_task import detector_from_config
+
+    out = run_export(_config(ckpt=str(tiny_checkpoint), format="weights", threshold=0.2,
+                             isolated_threshold=0.45, support_radius=16, out=str(tmp_path / "m.ckpt")))
+    saved = read_checkpoint(out)["hyper_parameters"]["extraction"]
+    assert (saved["threshold"], saved["isolated_threshold"], saved["support_radius"]) == (0.2, 0.45, 16.0)
+    image = np.random.default_rng(0).integers(0, 255, (96, 128, 3), dtype=np.uint8)
+    stored, info = detector_from_config({"ckpt": str(out), "device": "cpu"})
+    assert (info["isolated_threshold"], info["support_radius"]) == (0.45, 16.0)
+    off, off_info = detector_from_config({"ckpt": str(out), "device": "cpu", "isolated_threshold": "none"})
+    assert off_info["isolated_threshold"] is None
+    with_support, without = stored([image])[0], off([image])[0]
+    assert 0 < len(with_support) < len(without)  # this seed: 20 of 28 points, 12 seeds
+    # support only removes points: the weak ones with no confident point within 16 px
+    kept = {tuple(p) for p in with_support.tolist()}
+    assert kept <= {tuple(p) for p in without.tolist()}
+    seeds = without[without[:, 2] >= 0.45]
+    for x, y, s in without.tolist():
+        near = len(seeds) and np.hypot(seeds[:, 0] - x, seeds[:, 1] - y).min() <= 16
+        assert ((x, y, s) in kept) == bool(s >= 0.45 or near)
+    with pytest.raises(ConfigError, match=r"isolated_threshold=0.1: .* between the threshold \(0.2\) and 1"):
+        run_export(_config(ckpt=str(tiny_checkpoint), format="weights", threshold=0.2,
+                           isolated_threshold=0.1, out=str(tmp_path / "bad.ckpt")))
+    assert not (tmp_path / "bad.ckpt").exists()
+    with pytest.raises(ConfigError, match="isolated_threshold= is stored with format=weights"):
+        run_export(_config(ckpt=str(tiny_checkpoint), isolated_threshold=0.45))

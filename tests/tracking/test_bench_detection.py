@@ -169,7 +169,7 @@ def test_threshold_sweep_chooses_the_threshold_that_drops_false_points(bench, fl
         low, high = result["flight_sets"][str(root)]
         assert (low["threshold"], low["tp"], low["fp"], low["fn"]) == (0.05, tp, fp, fn)
         assert (high["threshold"], high["tp"], high["fp"], high["fn"]) == (0.5, tp, 0, fn)
-    assert "chosen threshold (balanced): 0.5" in capsys.readouterr().out
+    assert "chosen (balanced): threshold 0.5" in capsys.readouterr().out
 
 
 def test_thresholds_outside_0_1_are_refused_by_name(bench, flight_sets, capsys) -> None:

@@ -66,9 +66,9 @@ class InferenceOptions:
     ``strategy`` full or sliding_window (``tiles`` [columns, rows] or n, ``overlap`` pixels or
     a fraction of a tile), ``input_size`` [w, h] to resize each model input to (None: as is),
     ``batch_size`` images per loader batch and model inputs run together, ``half`` fp16 autocast
-    (None: on CUDA). ``threshold``, ``kernel``, ``offset``, ``refine``: point extraction; None
-    takes the checkpoint's (:meth:`resolved`), else the defaults of
-    :func:`~dotloc.inference.options.extraction_options`.
+    (None: on CUDA). ``threshold``, ``kernel``, ``offset``, ``refine``, ``isolated_threshold``,
+    ``support_radius``: point extraction; None takes the checkpoint's (:meth:`resolved`), else
+    the defaults of :func:`~dotloc.inference.options.extraction_options`.
     """
 
     strategy: str = "full"
@@ -81,6 +81,8 @@ class InferenceOptions:
     kernel: int | None = None
     offset: float | str | None = None
     refine: str | None = None
+    isolated_threshold: float | str | None = None
+    support_radius: float | None = None
 
     def __post_init__(self) -> None:
         self.tiles = _tiles(self.tiles)
@@ -98,7 +100,8 @@ class InferenceOptions:
         """The point-extraction options, checked: those set here, else the checkpoint's
         (``hparams``; ``source`` names it in messages), else the defaults."""
         return extraction_options(
-            hparams, self.threshold, self.kernel, self.offset, self.refine, source=source
+            hparams, self.threshold, self.kernel, self.offset, self.refine, source=source,
+            isolated_threshold=self.isolated_threshold, support_radius=self.support_radius,
         )
 
     def resolved(

@@ -18,11 +18,18 @@ frame sizes):
 
 Ties go to the lower threshold (more recall). Choose on validation frames only: a threshold chosen
 on the frames it is then scored on is not a result.
+
+With neighbour support (:mod:`dotloc.neighbour_support`) an operating point is a pair: the
+threshold and the isolated threshold (with its radius). :func:`support_sweep` scores the
+thresholds below an isolated threshold from the points support keeps (the seeds do not depend
+on the lower threshold, so the prefix property holds within them), and
+:func:`choose_operating_point` picks the best pair by the same rule.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+import dataclasses
+from collections.abc import Hashable, Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -31,6 +38,7 @@ from dotloc.errors import ConfigError
 from dotloc.evaluation.calibration import DEFAULT_RADIUS, true_positives
 from dotloc.evaluation.f1 import MatchCounts
 from dotloc.evaluation.frames import Frame
+from dotloc.neighbour_support import check_support, supported
 
 RULES = ("balanced", "f1")
 
@@ -96,6 +104,58 @@ def threshold_sweep(
     return scores
 
 
+def support_sweep(
+    frames: Sequence[Frame],
+    thresholds: Iterable[float],
+    isolated_threshold: float,
+    support_radius: float,
+    radius: float = DEFAULT_RADIUS,
+) -> list[ThresholdScore]:
+    """:func:`threshold_sweep` of the points neighbour support keeps at ``isolated_threshold``
+    and ``support_radius`` (pixels), at the ``thresholds`` below ``isolated_threshold``."""
+    levels = [t for t in check_thresholds(thresholds) if t < isolated_threshold]
+    if not levels:
+        raise ConfigError(
+            f"isolated threshold {isolated_threshold}: give thresholds below it, e.g. 0.2 0.3."
+        )
+    check_support(levels[0], isolated_threshold, support_radius)
+    kept = [
+        dataclasses.replace(f, pred=f.pred[supported(f.pred, isolated_threshold, support_radius)])
+        if len(f.pred) else f
+        for f in frames
+    ]
+    return threshold_sweep(kept, levels, radius)
+
+
+def choose_operating_point(
+    candidates: Mapping[Hashable, Mapping[str, Sequence[ThresholdScore]]], rule: str = "balanced"
+) -> tuple[Hashable, float]:
+    """The best (candidate, threshold) of several sweeps of the same sets by ``rule``:
+    ``candidates`` maps a key (say None for no support, or an (isolated threshold, radius)
+    pair) to its sweeps (set name -> sweep). Equal values go to the first candidate given."""
+    best = None
+    for key, sweeps in candidates.items():
+        threshold = choose_threshold(sweeps, rule)
+        value = operating_value(sweeps, threshold, rule)
+        if best is None or value > best[0]:
+            best = (value, key, threshold)
+    if best is None:
+        raise ConfigError("choose_operating_point: no candidates to choose from.")
+    return best[1], best[2]
+
+
+def operating_value(
+    sweeps: Mapping[str, Sequence[ThresholdScore]], threshold: float, rule: str = "balanced"
+) -> tuple[float, float]:
+    """What ``rule`` maximises at ``threshold`` over every set of ``sweeps``: (worst set's
+    min(recall, precision), mean F1) for ``balanced``, (mean F1, 0) for ``f1``."""
+    rows = [next(s for s in sweep if s.threshold == threshold) for sweep in sweeps.values()]
+    mean_f1 = float(np.mean([r.f1 for r in rows]))
+    if rule == "f1":
+        return (mean_f1, 0.0)
+    return (min(min(r.recall, r.precision) for r in rows), mean_f1)
+
+
 def choose_threshold(
     sweeps: Mapping[str, Sequence[ThresholdScore]], rule: str = "balanced"
 ) -> float:
@@ -109,13 +169,6 @@ def choose_threshold(
     if any(g != levels for g in grids.values()):
         raise ConfigError("choose_threshold: every set must be swept over the same thresholds.")
 
-    def value(i: int) -> tuple[float, float]:
-        rows = [sweep[i] for sweep in sweeps.values()]
-        mean_f1 = float(np.mean([r.f1 for r in rows]))
-        if rule == "f1":
-            return (mean_f1, 0.0)
-        return (min(min(r.recall, r.precision) for r in rows), mean_f1)
-
-    values = [value(i) for i in range(len(levels))]
+    values = [operating_value(sweeps, t, rule) for t in levels]
     best = max(values)
     return levels[values.index(best)]  # the first (lowest) of equal values

@@ -31,6 +31,7 @@ from dotloc.inference.options import (
     resolve_device,
 )
 from dotloc.inference.predict_points import predict_points
+from dotloc.neighbour_support import DEFAULT_SUPPORT_RADIUS
 from dotloc.option_types import size_pair, tile_counts
 
 DEFAULT_THRESHOLD = 0.2
@@ -64,6 +65,8 @@ class ModelDetector:
         input_size: Sequence[int] | None = None,
         batch_size: int = 4,
         half: bool | None = None,
+        isolated_threshold: float | None = None,
+        support_radius: float = DEFAULT_SUPPORT_RADIUS,
     ) -> None:
         self.model = model
         self.options: dict[str, Any] = {
@@ -77,6 +80,8 @@ class ModelDetector:
             "input_size": None if input_size is None else tuple(int(v) for v in input_size),
             "batch_size": int(batch_size),
             "half": half,
+            "isolated_threshold": None if isolated_threshold is None else float(isolated_threshold),
+            "support_radius": float(support_radius),
         }
 
     def __call__(self, images: Sequence[np.ndarray]) -> list[np.ndarray]:
@@ -113,13 +118,16 @@ def build_detector(
     input_size: Sequence[int] | None = None,
     batch_size: int = 4,
     half: bool | None = None,
+    isolated_threshold: float | str | None = None,
+    support_radius: float | None = None,
 ) -> tuple[Detector, dict[str, Any]]:
     """The detector ``src/predict.py`` runs, and a description of it for the run's summary.
 
     Exactly one of ``ckpt`` (a dotloc checkpoint), ``onnx`` (an exported ``.onnx`` file) or
     ``baseline="blob"`` (with ``blob`` = BlobDetector options) is required. ``threshold``,
     ``kernel``, ``offset`` and ``refine`` default to the checkpoint's own extraction settings
-    (from training), else threshold 0.2, kernel 3, offset 0, no refinement. An ONNX graph
+    (from training), else threshold 0.2, kernel 3, offset 0, no refinement; likewise
+    ``isolated_threshold`` and ``support_radius`` (neighbour support, else off). An ONNX graph
     exported at a fixed size gets that size as ``input_size`` unless one is given (every
     input is resized to it and its points scaled back). ``device="auto"`` is CUDA when
     available, and ``half=None`` then runs a checkpoint in fp16 autocast.
@@ -134,7 +142,10 @@ def build_detector(
     input_size = size_pair(input_size, "input_size")
     if not isinstance(batch_size, int) or isinstance(batch_size, bool) or batch_size < 1:
         raise ConfigError(f"batch_size must be a positive int; got {batch_size!r}.")
-    chosen = {"threshold": threshold, "kernel": kernel, "offset": offset, "refine": refine}
+    chosen = {
+        "threshold": threshold, "kernel": kernel, "offset": offset, "refine": refine,
+        "isolated_threshold": isolated_threshold, "support_radius": support_radius,
+    }
     if baseline is not None:
         refuse_extraction_options(
             chosen, f"baseline={baseline}", "its options are blob.sigma, blob.threshold (the "

@@ -21,6 +21,7 @@ from dotloc.checkpoint_path import checkpoint_option
 from dotloc.diskspace import naming_disk_full
 from dotloc.errors import ConfigError
 from dotloc.inference.onnx_export import DEFAULT_SIZE, export_onnx, training_size
+from dotloc.inference.options import extraction_options
 from dotloc.run_ownership import check_writable
 
 log = logging.getLogger("dotloc.export")
@@ -43,6 +44,8 @@ def _flag(cfg: DictConfig, key: str) -> bool:
 
 
 FORMATS = ("onnx", "weights")
+#: extraction options format=weights stores with the weights (the model's operating point)
+OPERATING_OPTIONS = ("threshold", "isolated_threshold", "support_radius")
 
 
 def _export_weights(cfg: DictConfig, half: bool) -> Path:
@@ -58,9 +61,15 @@ def _export_weights(cfg: DictConfig, half: bool) -> Path:
         raise ConfigError(f"{out} exists; give out=<another file>, or add overwrite=true.")
     check_writable(out.parent, "out")
     small = weights_only(read_checkpoint(ckpt), half=half)
-    if cfg.get("threshold") is not None:  # the operating threshold chosen for this model
+    stored = {k: cfg.get(k) for k in OPERATING_OPTIONS if cfg.get(k) is not None}
+    if stored:  # the operating point chosen for this model (e.g. on validation flights)
         hparams = small["hyper_parameters"]
-        hparams["extraction"] = {**(hparams.get("extraction") or {}), "threshold": float(cfg.threshold)}
+        extraction = {**(hparams.get("extraction") or {}), **stored}
+        if extraction.get("isolated_threshold") in ("none", "None", ""):
+            extraction.pop("isolated_threshold")
+        checked = extraction_options({"extraction": extraction})  # refuses a bad pair, named
+        extraction.update({k: checked[k] for k in stored if k in checked})
+        hparams["extraction"] = extraction
     load_model(ckpt)  # the weights build the configured network and are finite
     with naming_disk_full(out):
         atomic_torch_save(small, out)
@@ -84,11 +93,12 @@ def run_export(cfg: DictConfig) -> Path:
         return _export_weights(cfg, half)
     if half:
         raise ConfigError("half=true is for format=weights; the ONNX graph is exported in float32.")
-    if cfg.get("threshold") is not None:
-        raise ConfigError(
-            "threshold= is stored with format=weights; an ONNX graph outputs the network's maps "
-            "(give the threshold to the program that extracts points from them)."
-        )
+    for key in OPERATING_OPTIONS:
+        if cfg.get(key) is not None:
+            raise ConfigError(
+                f"{key}= is stored with format=weights; an ONNX graph outputs the network's maps "
+                "(give it to the program that extracts points from them)."
+            )
     sizes = {key: _size(cfg, key) for key in ("height", "width")}
     flags = {key: _flag(cfg, key) for key in ("all_heads", "dynamic_hw", "check")}
     ckpt = checkpoint_option(cfg)

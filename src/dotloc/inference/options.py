@@ -9,6 +9,7 @@ from typing import Any
 import torch
 
 from dotloc.errors import ConfigError
+from dotloc.neighbour_support import DEFAULT_SUPPORT_RADIUS, check_support
 from dotloc.point_extraction import REFINES
 
 
@@ -39,6 +40,8 @@ def extraction_options(
     offset: float | str | None = None,
     refine: str | None = None,
     source: str | None = None,
+    isolated_threshold: float | str | None = None,
+    support_radius: float | None = None,
 ) -> dict[str, Any]:
     """Point-extraction options: the given ones, else the checkpoint's ``extraction`` (training),
     else the authors' ``obj_threshold`` (converted checkpoints), else 0.2 / 3 / 0 / none.
@@ -47,7 +50,10 @@ def extraction_options(
     Every value is checked, whether given or saved (``source`` names the checkpoint in the
     message): ``threshold`` in (0, 1) (peak scores are probabilities: 0 keeps every local
     maximum of the background, 1 or more finds nothing), ``kernel`` an odd int >= 1, ``offset``
-    a finite number or ``"center"``, ``refine`` none, quadratic or softargmax.
+    a finite number or ``"center"``, ``refine`` none, quadratic or softargmax. Neighbour support
+    (:mod:`dotloc.neighbour_support`): ``isolated_threshold`` above ``threshold`` and below 1
+    (``"none"`` turns a saved one off; default: the checkpoint's, else off), ``support_radius``
+    a positive number of pixels (else 20).
 
     Raises:
         ConfigError: a value out of range or of the wrong type, naming the option.
@@ -72,6 +78,15 @@ def extraction_options(
         else:
             where = f"{name}={value!r}"
         options[name] = _checked(name, value, where)
+    if isolated_threshold is None:
+        isolated_threshold = saved.get("isolated_threshold")
+    if isolated_threshold in ("none", "None", ""):
+        isolated_threshold = None
+    if support_radius is None:
+        support_radius = saved.get("support_radius", DEFAULT_SUPPORT_RADIUS)
+    check_support(options["threshold"], isolated_threshold, support_radius)
+    options["isolated_threshold"] = None if isolated_threshold is None else float(isolated_threshold)
+    options["support_radius"] = float(support_radius)
     return options
 
 
@@ -108,7 +123,9 @@ def _checked(name: str, value: Any, where: str) -> Any:
     return value
 
 
-EXTRACTION_OPTIONS = ("threshold", "kernel", "offset", "refine")
+EXTRACTION_OPTIONS = (
+    "threshold", "kernel", "offset", "refine", "isolated_threshold", "support_radius"
+)
 
 
 def refuse_extraction_options(given: Mapping[str, Any], method: str, instead: str) -> None:

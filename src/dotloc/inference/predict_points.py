@@ -31,6 +31,7 @@ import torch.nn.functional as F
 from dotloc.errors import ConfigError, DataError
 from dotloc.inference import memory
 from dotloc.inference.sliding_window import Tile, tile_grid, whole_frame
+from dotloc.neighbour_support import apply_support, check_support
 from dotloc.option_types import size_pair, tile_counts
 from dotloc.point_extraction import extract_points
 
@@ -140,6 +141,8 @@ def predict_points(
     input_size: Sequence[int] | None = None,
     batch_size: int = 1,
     half: bool | None = None,
+    isolated_threshold: float | None = None,
+    support_radius: float = 20.0,
 ) -> list[np.ndarray]:
     """Locate people in frames: per frame an (N, 3) float32 array of x, y, confidence.
 
@@ -162,6 +165,10 @@ def predict_points(
         input_size: (w, h) to which each model input is resized; ``None`` feeds it as is.
         batch_size: model inputs (frames or tiles of one size) run together.
         half: fp16 autocast; ``None`` uses it on CUDA.
+        isolated_threshold, support_radius: neighbour support
+            (:mod:`dotloc.neighbour_support`): a point below ``isolated_threshold`` is kept only
+            within ``support_radius`` px of one at or above it, over the whole frame (across
+            tiles); ``None`` keeps every point above ``threshold``.
 
     Returns:
         One (N, 3) float32 array per frame, x and y in the frame's own pixels, sorted by
@@ -171,6 +178,7 @@ def predict_points(
         otherwise put a point outside it.
     """
     size = _check_options(strategy, input_size, batch_size)
+    check_support(threshold, isolated_threshold, support_radius)
     if strategy == "sliding_window":
         tile_counts(tiles)
     device = model_device(model)
@@ -240,12 +248,16 @@ def predict_points(
             pending.append((index, tile, crop))
     if pending:
         flush()
-    return [_finish(parts, size) for parts, size in zip(results, sizes)]
+    support = (isolated_threshold, support_radius)
+    return [_finish(parts, size, support) for parts, size in zip(results, sizes)]
 
 
-def _finish(parts: list[torch.Tensor], size: tuple[int, int]) -> np.ndarray:
-    """One frame's points, clipped into its ``(width, height)``, by descending confidence."""
-    points = torch.cat(parts) if parts else torch.zeros((0, 3))
+def _finish(
+    parts: list[torch.Tensor], size: tuple[int, int], support: tuple[float | None, float]
+) -> np.ndarray:
+    """One frame's points, clipped into its ``(width, height)``, those neighbour support
+    keeps (``support``: isolated threshold, radius), by descending confidence."""
+    points = apply_support(torch.cat(parts) if parts else torch.zeros((0, 3)), *support)
     points[:, 0].clamp_(0, size[0] - 1)
     points[:, 1].clamp_(0, size[1] - 1)
     order = torch.argsort(points[:, 2], descending=True, stable=True)
