@@ -39,10 +39,18 @@ def test_the_file_is_float16_weights_under_30_mb() -> None:
     assert ckpt["hyper_parameters"]["model"]["encoder"] == "resnet18"
 
 
-def test_its_operating_threshold_is_the_one_chosen_on_the_validation_flights() -> None:
-    record = json.loads((ROOT / "results/synthetic_reference/evals/threshold_validation_continued.json").read_text())
+def test_its_operating_point_is_the_one_chosen_on_the_validation_flights() -> None:
+    record = json.loads((ROOT / "results/synthetic_reference/evals/support_validation_stage3.json").read_text())
     assert record["flight_sets"].keys() == {"data/flights_a", "data/flights_a_hd"}  # seed-1 flights
-    assert read_checkpoint(REFERENCE)["hyper_parameters"]["extraction"]["threshold"] == record["chosen_threshold"]
+    extraction = read_checkpoint(REFERENCE)["hyper_parameters"]["extraction"]
+    assert extraction["threshold"] == record["chosen_threshold"]
+    assert extraction["isolated_threshold"] == record["chosen_isolated_threshold"]
+    assert extraction["support_radius"] == record["chosen_support_radius"]
+    # the record's choice is its best candidate: no other swept pair scores higher
+    best = max(row["value"] for row in record["support"])
+    chosen = [r for r in record["support"] if r["isolated_threshold"] == extraction["isolated_threshold"]
+              and r["support_radius"] == extraction["support_radius"]]
+    assert chosen and chosen[0]["value"] == best and chosen[0]["chosen_threshold"] == extraction["threshold"]
 
 
 def test_it_finds_the_people_of_frames_it_never_saw(frames) -> None:
