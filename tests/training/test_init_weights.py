@@ -110,13 +110,14 @@ def test_the_second_stage_recipes_fit_the_committed_reference(experiment, tmp_pa
     load_initial_weights(module, ROOT / "results/synthetic_reference/synthetic_reference.fp16.ckpt")
 
 
-def test_the_hard_negative_stage_starts_from_the_committed_reference(tmp_path) -> None:
+@pytest.mark.parametrize("experiment", ["synthetic_reference_third", "synthetic_reference_hard"])
+def test_the_third_stage_recipes(experiment, tmp_path) -> None:
     cfg = resolve_train_config(compose_train(
-        ["experiment=synthetic_reference_hard", f"paths.root_dir={ROOT}", "encoder.weights=null"],
-        tmp_path,
+        [f"experiment={experiment}", f"paths.root_dir={ROOT}", "encoder.weights=null"], tmp_path
     ))
-    committed = ROOT / "results/synthetic_reference/synthetic_reference.fp16.ckpt"
-    assert Path(cfg.init_weights) == committed and committed.is_file()
-    assert cfg.data.stream.hard_negatives == 3.0 and cfg.data.stream.distractor_density == 1.5
+    assert cfg.init_weights == "latest" and cfg.experiment_name == experiment
+    hard = experiment.endswith("hard")
+    assert cfg.data.stream.hard_negatives == (3.0 if hard else 0.0)
+    assert cfg.data.stream.distractor_density == 1.5
     assert cfg.seed == 11 and cfg.trainer.max_epochs == 36
     assert cfg.optimizer.lr == pytest.approx(1.5e-4)
