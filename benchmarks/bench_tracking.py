@@ -777,4 +777,9 @@ def main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    from dotloc.errors import DotlocError
+
+    try:
+        main()
+    except DotlocError as error:  # a bad option or file: its message, not a traceback
+        raise SystemExit(f"bench_tracking.py: {error}") from None

@@ -78,13 +78,23 @@ def extraction_options(
         else:
             where = f"{name}={value!r}"
         options[name] = _checked(name, value, where)
+    from_checkpoint = isolated_threshold is None and saved.get("isolated_threshold") is not None
     if isolated_threshold is None:
         isolated_threshold = saved.get("isolated_threshold")
     if isolated_threshold in ("none", "None", ""):
         isolated_threshold = None
     if support_radius is None:
         support_radius = saved.get("support_radius", DEFAULT_SUPPORT_RADIUS)
-    check_support(options["threshold"], isolated_threshold, support_radius)
+    try:
+        check_support(options["threshold"], isolated_threshold, support_radius)
+    except ConfigError as error:
+        if not from_checkpoint:
+            raise
+        raise ConfigError(
+            f"{source or 'the checkpoint'} saves neighbour support (isolated_threshold="
+            f"{isolated_threshold}); with threshold={options['threshold']} give a higher "
+            f"isolated_threshold=, or isolated_threshold=none to turn support off. ({error})"
+        ) from None
     options["isolated_threshold"] = None if isolated_threshold is None else float(isolated_threshold)
     options["support_radius"] = float(support_radius)
     return options
