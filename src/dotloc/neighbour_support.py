@@ -30,11 +30,18 @@ DEFAULT_SUPPORT_RADIUS = 20.0
 
 def check_support(threshold: float, isolated_threshold: float | None, radius: float) -> None:
     """Refuse an ``isolated_threshold`` that is not above ``threshold`` and below 1, or a
-    ``support_radius`` that is not a positive number of pixels.
+    ``support_radius`` that is not a positive number of pixels (checked even with support off,
+    so a mistyped radius is not silently kept for later).
 
     Raises:
         ConfigError: naming the option and what to write instead.
     """
+    ok = isinstance(radius, (int, float)) and not isinstance(radius, bool) and math.isfinite(radius)
+    if not (ok and radius > 0):
+        raise ConfigError(
+            f"support_radius={radius!r}: the distance in pixels within which a confident point "
+            f"supports a weak one must be a positive number; e.g. support_radius=20."
+        )
     if isolated_threshold is None:
         return
     number = isinstance(isolated_threshold, (int, float)) and not isinstance(isolated_threshold, bool)
@@ -42,13 +49,7 @@ def check_support(threshold: float, isolated_threshold: float | None, radius: fl
         raise ConfigError(
             f"isolated_threshold={isolated_threshold!r}: the confidence a point without a "
             f"confident neighbour needs must lie between the threshold ({threshold}) and 1; "
-            f"e.g. isolated_threshold=0.45, or null to keep every point above the threshold."
-        )
-    ok = isinstance(radius, (int, float)) and not isinstance(radius, bool) and math.isfinite(radius)
-    if not (ok and radius > 0):
-        raise ConfigError(
-            f"support_radius={radius!r}: the distance in pixels within which a confident point "
-            f"supports a weak one must be a positive number; e.g. support_radius=20."
+            f"e.g. isolated_threshold=0.45, or none to keep every point above the threshold."
         )
 
 

@@ -37,7 +37,9 @@ def test_no_seed_keeps_nothing_weak_and_none_keeps_everything() -> None:
 
 
 def test_options_are_checked_by_name() -> None:
-    check_support(0.2, None, -1)  # off: the radius is not used
+    check_support(0.2, None, 20)  # off
+    with pytest.raises(ConfigError, match="support_radius='abc'"):
+        check_support(0.2, None, "abc")  # checked with support off too
     with pytest.raises(ConfigError, match=r"isolated_threshold=0.2: .* between the threshold \(0.3\) and 1"):
         check_support(0.3, 0.2, 20)
     with pytest.raises(ConfigError, match="isolated_threshold=1.0"):
