@@ -121,7 +121,6 @@ def support_sweep(
     check_support(levels[0], isolated_threshold, support_radius)
     kept = [
         dataclasses.replace(f, pred=f.pred[supported(f.pred, isolated_threshold, support_radius)])
-        if len(f.pred) else f
         for f in frames
     ]
     return threshold_sweep(kept, levels, radius)

@@ -65,8 +65,6 @@ def _export_weights(cfg: DictConfig, half: bool) -> Path:
     if stored:  # the operating point chosen for this model (e.g. on validation flights)
         hparams = small["hyper_parameters"]
         extraction = {**(hparams.get("extraction") or {}), **stored}
-        if extraction.get("isolated_threshold") in ("none", "None", ""):
-            extraction.pop("isolated_threshold")
         checked = extraction_options({"extraction": extraction})  # refuses a bad pair, named
         extraction.update({k: checked[k] for k in stored if k in checked})
         hparams["extraction"] = extraction

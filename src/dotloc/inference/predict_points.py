@@ -31,7 +31,7 @@ import torch.nn.functional as F
 from dotloc.errors import ConfigError, DataError
 from dotloc.inference import memory
 from dotloc.inference.sliding_window import Tile, tile_grid, whole_frame
-from dotloc.neighbour_support import apply_support, check_support
+from dotloc.neighbour_support import DEFAULT_SUPPORT_RADIUS, apply_support, check_support
 from dotloc.option_types import size_pair, tile_counts
 from dotloc.point_extraction import extract_points
 
@@ -142,7 +142,7 @@ def predict_points(
     batch_size: int = 1,
     half: bool | None = None,
     isolated_threshold: float | None = None,
-    support_radius: float = 20.0,
+    support_radius: float = DEFAULT_SUPPORT_RADIUS,
 ) -> list[np.ndarray]:
     """Locate people in frames: per frame an (N, 3) float32 array of x, y, confidence.
 
